@@ -355,6 +355,55 @@ def test_compiled_kernel_matches_pure_python_reference():
     )
 
 
+@pytest.mark.parametrize("ring", [False, True])
+@pytest.mark.parametrize("staged", [False, True])
+def test_streamlined_update_equals_general_update_and_reference(ring, staged):
+    """Lines with only driver / CBTC classes, no lights, one limit and one grade take the
+    streamlined update (``specialise=True``; with ``staged`` a class has transmission stages,
+    otherwise the stage and curve lookups are compiled out). Compared with the general update
+    (``specialise=False``) and with the pure-Python reference: the same trajectories and
+    per-vehicle results."""
+    bus = tv.vehicle.preset("urban-bus")
+    classes = (
+        driver(comfort_time=1.5, comfort_deceleration=1.0),
+        driver(name="cbtc", law="cbtc", failure_deceleration=float("inf"), reaction_time=0.5),
+    )
+    if staged:
+        classes += (driver(name="bus", vehicle=bus, emergency_deceleration=2.5),)
+    seq = tuple(k % len(classes) for k in range(7))
+    demand = (
+        ms.Demand(kind="platoon", initial_speed=5.0, class_sequence=seq)
+        if ring
+        else ms.Demand(kind="flow", flow=0.3, vehicles=7, class_sequence=seq)
+    )
+    sc = ms.Scenario(
+        route=tv.Route.simple(600.0 if ring else 900.0, grade=0.02, speed_limit=14.0),
+        ring=ring,
+        classes=classes,
+        demand=demand,
+        duration=150.0,
+        dt=0.5,
+        detectors=(300.0,),
+        trajectories=True,
+        trajectory_every=1,
+    )
+    fast = ms.run(sc)
+    general = ms.run(sc, specialise=False)
+    ref = ms.run(sc, reference=True)
+    # the balance residual is rounding noise (about 1e-9 J): compared as the ledger check
+    num = [c for c in fast.vehicles.select_dtypes("number").columns if "residual" not in c]
+    assert fast.vehicles["relative_balance_residual"].max() < 1e-9
+    for other in (general, ref):
+        np.testing.assert_allclose(
+            fast.trajectories.to_numpy(), other.trajectories.to_numpy(), rtol=1e-9, atol=1e-9
+        )
+        np.testing.assert_allclose(
+            fast.vehicles[num].to_numpy(), other.vehicles[num].to_numpy(), rtol=1e-9, atol=1e-9
+        )
+    assert fast.collisions == 0
+    assert fast.trajectories["speed_mps"].max() > 10.0  # the vehicles did move
+
+
 def test_bad_scenarios_raise_named_errors():
     with pytest.raises(tv.ParameterError, match="reaction_time"):
         ms.Scenario(

@@ -106,13 +106,13 @@ C_ASPECTS = 4
 C_INTERVAL = 5  # detector aggregation interval, s
 C_QUEUE_SPEED = 6  # speed below which a vehicle counts as queued, m/s
 C_FIRST_STOP = 7  # index of the first stop served after the origin
-NCONST = 8
+C_SIMPLE = 8  # 1, 2: only laws 1 and 4, no lights, one limit and one grade (see _step_all)
+NCONST = 9
 
-# ---- per-vehicle state: X = (3, N) kinematics (double-buffered), S = (NV, N) the rest ---------
+# ---- per-vehicle state: X = (NX, N) kinematics (double-buffered), S = (NV, N) the rest ---------
 X_X = 0  # position, m
 X_V = 1  # speed, m/s
-X_A = 2  # acceleration over the last step, m/s²
-NX = 3
+NX = 2  # (the acceleration of a step is the difference of the two buffers' speeds over dt)
 V_TIN = 0  # entry time
 V_TOUT = 1  # exit time (nan while on the line)
 V_DWELL = 2  # remaining dwell, s
@@ -130,7 +130,7 @@ W_COMF_B = 14  # TC − dt (>= 0) + dt/2
 NLAW_ALL = 15
 
 
-@njit(cache=True, inline="always", fastmath=FAST)
+@njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
 def _lookup(pos, val, s):
     """Value of the segment containing s (segment starts ``pos``)."""
     lo = 0
@@ -144,7 +144,7 @@ def _lookup(pos, val, s):
     return val[lo], lo
 
 
-@njit(cache=True, inline="always", fastmath=FAST)
+@njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
 def _root(a_coef, b_coef, g):
     """Largest v >= 0 with a·v² + b·v <= g (0 when g <= 0)."""
     if g <= 0.0:
@@ -152,7 +152,7 @@ def _root(a_coef, b_coef, g):
     return (-b_coef + math.sqrt(b_coef * b_coef + 4.0 * a_coef * g)) / (2.0 * a_coef)
 
 
-@njit(cache=True, inline="always", fastmath=FAST)
+@njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
 def safe_speed(gap, v, v_lead, ae, af_eff, b_coef, dt, min_gap):
     """Largest speed at the end of the step that keeps gap >= dS (Eq. 2.6) whatever the leader
     does within its failure deceleration during the step (synchronous update), m/s.
@@ -178,7 +178,7 @@ def safe_speed(gap, v, v_lead, ae, af_eff, b_coef, dt, min_gap):
     return (math.sqrt(b_coef * b_coef + 2.0 * g / ae) - b_coef) * ae
 
 
-@njit(cache=True, inline="always", fastmath=FAST)
+@njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
 def comfort_speed(gap, v, v_lead, ac, b_coef, dt, min_gap):
     """Largest speed that keeps the comfort distance of Eq. 2.7 to a leader going on at constant
     speed, m/s (``b_coef`` = max(TC − dt, 0) + dt/2)."""
@@ -188,7 +188,7 @@ def comfort_speed(gap, v, v_lead, ac, b_coef, dt, min_gap):
     return (math.sqrt(b_coef * b_coef + 2.0 * g / ac) - b_coef) * ac
 
 
-@njit(cache=True, inline="always", fastmath=FAST)
+@njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
 def equilibrium_gap(law, v, v_lead):
     """Gap (m) a follower of this law keeps behind a leader: max(Eq. 2.6, Eq. 2.7, min gap)."""
     ae = law[W_AE]
@@ -202,7 +202,7 @@ def equilibrium_gap(law, v, v_lead):
     return max(d, 0.0) + law[W_MINGAP]
 
 
-@njit(cache=True, inline="always", fastmath=FAST)
+@njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
 def _light_red(light, t):
     """Light row (position, red time, green time, offset): red at time t? (red comes first)."""
     cycle = light[1] + light[2]
@@ -210,7 +210,7 @@ def _light_red(light, t):
     return ph < light[1]
 
 
-@njit(cache=True, inline="always", fastmath=FAST)
+@njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
 def _book(p, led, i, ds, dtu, dt, ft, fb, feb, froll, fair, fgrav, eta):
     """Add one step's works to vehicle i's ledger column. Regenerated energy (ηrec × electric
     braking) and auxiliary energy (Paux × time on the line) are derived at the end."""
@@ -224,11 +224,69 @@ def _book(p, led, i, ds, dtu, dt, ft, fb, feb, froll, fair, fgrav, eta):
     led[L_GRAV, i] += fgrav * ds
 
 
-@njit(cache=True, inline="always", fastmath=FAST)
+@njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
+def _follow(gap, v, vlead, law, dt, dec, vt, lower, a_cap):
+    """The leader part of laws 1 and 4: lower the target speed vt to the safe speed of Eq. 2.6
+    (then braking down to ``-aE`` is allowed) and, when enabled, to the comfort speed of
+    Eq. 2.7 (service deceleration ``dec``); ``a_cap`` becomes the deceleration that stops
+    within the distance left when not even a standstill at the end of the step is safe.
+    Returns (vt, lower, a_cap)."""
+    aem = law[W_AE]
+    vs = safe_speed(gap, v, vlead, aem, law[W_SAFE_AEFF], law[W_SAFE_B], dt, law[W_MINGAP])
+    if vs < 0.0:
+        a_cap = min(a_cap, -v * v / (2.0 * -vs))
+        vt = 0.0
+        lower = -aem
+    elif vs < vt:
+        vt = vs
+        lower = -aem
+    if law[W_AC] > 0.0:
+        vc = comfort_speed(gap, v, vlead, law[W_AC], law[W_COMF_B], dt, law[W_MINGAP])
+        if vc < vt:
+            vt = vc
+            lower = -dec
+    return vt, lower, a_cap
+
+
+@njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
+def _command(vt, v, dt, acc, lower, a_cap, aem):
+    """Demanded acceleration towards the target speed vt within one step, limited to the
+    comfort acceleration ``acc`` and to ``lower`` from below, or ``a_cap`` (not below −aE) when
+    the vehicle must stop within the step, m/s²."""
+    a_cmd = (vt - v) / dt
+    if a_cmd > acc:
+        a_cmd = acc
+    if a_cmd < lower:
+        a_cmd = lower
+    if a_cap < a_cmd:
+        a_cmd = max(a_cap, -aem)
+    return a_cmd
+
+
+@njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
+def _leader(i, first, last, ring, X, S, cls, LAW, length):
+    """The leader j of vehicle i (−1 for none; the last vehicle for the first one on a ring)
+    and the gap to it, m; records the smallest gap seen in S (a negative one is a collision).
+    Returns (j, gap)."""
+    j = i - 1
+    wrap = False
+    if j < first:
+        if ring and last - first > 1:
+            j = last - 1
+            wrap = True
+        else:
+            return -1, np.inf
+    gap = X[X_X, j] + (length if wrap else 0.0) - LAW[cls[j], W_LENGTH] - X[X_X, i]
+    if gap < S[V_MINGAP, i]:
+        S[V_MINGAP, i] = gap
+    return j, gap
+
+
+@njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
 def _control(
     i,
     j,
-    wrap,
+    gap,
     t,
     X,
     S,
@@ -245,8 +303,8 @@ def _control(
     trace_t,
     trace_a,
 ):
-    """Demanded acceleration of vehicle i (leader j, -1 for none) from the state at time t.
-    Returns (a_cmd, dwelling)."""
+    """Demanded acceleration of vehicle i (leader j at ``gap``, j = −1 for none) from the state
+    at time t. Returns (a_cmd, dwelling)."""
     dt = consts[C_DT]
     length = consts[C_LENGTH]
     ring = consts[C_RING] > 0.5
@@ -276,22 +334,7 @@ def _control(
         return trace_a[c, k], False
     # ---- the leader
     if j >= 0 and kind != LAW_FIXED_BLOCK:
-        xl = X[X_X, j] + (length if wrap else 0.0)
-        gap = xl - LAW[cls[j], W_LENGTH] - x
-        vlead = X[X_V, j]
-        vs = safe_speed(gap, v, vlead, aem, law[W_SAFE_AEFF], law[W_SAFE_B], dt, law[W_MINGAP])
-        if vs < 0.0:
-            a_cap = min(a_cap, -v * v / (2.0 * -vs))
-            vt = 0.0
-            lower = -aem
-        elif vs < vt:
-            vt = vs
-            lower = -aem
-        if law[W_AC] > 0.0:
-            vc = comfort_speed(gap, v, vlead, law[W_AC], law[W_COMF_B], dt, law[W_MINGAP])
-            if vc < vt:
-                vt = vc
-                lower = -dec
+        vt, lower, a_cap = _follow(gap, v, X[X_V, j], law, dt, dec, vt, lower, a_cap)
     # ---- red lights (not for fixed-block trains)
     if kind != LAW_FIXED_BLOCK:
         for k in range(lights.shape[0]):
@@ -346,17 +389,10 @@ def _control(
                     return -aem, False  # automatic emergency brake
                 return max(-a_need, -aem), False
             vt = min(vt, math.sqrt(2.0 * dec * max(d - 2.0 * v * dt, 0.0)))
-    a_cmd = (vt - v) / dt
-    if a_cmd > p[P_ACC]:
-        a_cmd = p[P_ACC]
-    if a_cmd < lower:
-        a_cmd = lower
-    if a_cap < a_cmd:
-        a_cmd = max(a_cap, -aem)
-    return a_cmd, False
+    return _command(vt, v, dt, p[P_ACC], lower, a_cap, aem), False
 
 
-@njit(cache=True, inline="always", fastmath=FAST)
+@njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
 def _update_one(
     i,
     first,
@@ -389,32 +425,18 @@ def _update_one(
     trace_t,
     trace_a,
 ):
-    """Decide and move vehicle i (new kinematics into XN); 1 if its gap was negative."""
+    """Decide and move vehicle i (new kinematics into XN)."""
     dt = consts[C_DT]
     length = consts[C_LENGTH]
     ring = consts[C_RING] > 0.5
-    hit = 0
-    j = i - 1
-    wrap = False
-    if j < first:
-        if ring and last - first > 1:
-            j = last - 1
-            wrap = True
-        else:
-            j = -1
+    j, gap = _leader(i, first, last, ring, X, S, cls, LAW, length)
     x = X[X_X, i]
     v = X[X_V, i]
-    if j >= 0:
-        gap0 = X[X_X, j] + (length if wrap else 0.0) - LAW[cls[j], W_LENGTH] - x
-        if gap0 < S[V_MINGAP, i]:
-            S[V_MINGAP, i] = gap0
-        if gap0 < -1e-9:
-            hit = 1
     s_loc = x % length if ring else x
     a_cmd, dwelling = _control(
         i,
         j,
-        wrap,
+        gap,
         t,
         X,
         S,
@@ -437,7 +459,6 @@ def _update_one(
         # standing at a stop (only this vehicle's own columns of S are written here)
         XN[X_X, i] = x
         XN[X_V, i] = 0.0
-        XN[X_A, i] = -v / dt
         js = int(S[V_NEXTSTOP, i])
         if S[V_DWELL, i] <= 0.0:
             # just arrived: start the dwell
@@ -452,7 +473,7 @@ def _update_one(
                 S[V_NEXTSTOP, i] = js + 1
             else:
                 S[V_DWELL, i] = max(left, 1e-9)
-        return hit
+        return
     gi = 0
     if grade_pos.shape[0] > 1:
         _, gi = _lookup(grade_pos, grade_pos, s_loc)
@@ -474,11 +495,58 @@ def _update_one(
     _book(p, ledger, i, ds, dtu, dt, ft, fb, feb, froll, fair, fgrav, eta)
     XN[X_X, i] = x + ds
     XN[X_V, i] = v1
-    XN[X_A, i] = (v1 - v) / dt
-    return hit
 
 
-@njit(cache=True, parallel=True, fastmath=FAST)
+@njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
+def _update_simple(
+    i,
+    first,
+    last,
+    X,
+    XN,
+    S,
+    cls,
+    P,
+    LAW,
+    sv,
+    se,
+    ns_c,
+    cv,
+    cf,
+    nc_c,
+    consts,
+    v_limit,
+    cosa,
+    sina,
+    ledger,
+):
+    """:func:`_update_one` for scenarios where every class follows law 1 (driver) or 4 (CBTC)
+    and the line has no lights, one speed limit ``v_limit`` and one grade (cos α, sin α): the
+    same decisions and physics without the lookups and branches that cannot apply. Called with
+    the constants ``ns_c = 1, nc_c = 0`` (one transmission stage, no effort curve) the compiler
+    drops those table lookups too."""
+    dt = consts[C_DT]
+    j, gap = _leader(i, first, last, consts[C_RING] > 0.5, X, S, cls, LAW, consts[C_LENGTH])
+    c = cls[i]
+    p = P[c]
+    law = LAW[c]
+    v = X[X_V, i]
+    vt = min(p[P_VL], v_limit)
+    dec = p[P_DEC]
+    lower = -dec
+    a_cap = np.inf
+    if j >= 0:
+        vt, lower, a_cap = _follow(gap, v, X[X_V, j], law, dt, dec, vt, lower, a_cap)
+    a_cmd = _command(vt, v, dt, p[P_ACC], lower, a_cap, law[W_AE])
+    v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, _stalled = physics_step(
+        p, sv[c], se[c], ns_c, cv[c], cf[c], nc_c, v, a_cmd, False, cosa, sina, dt
+    )
+    _book(p, ledger, i, ds, dtu, dt, ft, fb, feb, froll, fair, fgrav, eta)
+    XN[X_X, i] = X[X_X, i] + ds
+    XN[X_V, i] = v1
+
+
+@njit(cache=True, parallel=True, fastmath=FAST, error_model="numpy")
 def _step_all(
     first,
     last,
@@ -512,42 +580,29 @@ def _step_all(
 ):
     """Decide and move every active vehicle: the new kinematics into XN (synchronous update:
     every decision reads the old state X; a vehicle writes only its own columns of S), in
-    parallel. Returns the number of negative gaps (collisions) seen at the start of the step."""
-    collisions = 0
-    for i in prange(first, last):
-        collisions += _update_one(
-            i,
-            first,
-            last,
-            t,
-            X,
-            XN,
-            S,
-            cls,
-            P,
-            LAW,
-            sv,
-            se,
-            ns,
-            cv,
-            cf,
-            nc,
-            consts,
-            grade_pos,
-            grade_cos,
-            grade_sin,
-            limit_pos,
-            limit_val,
-            stop_pos,
-            stop_dwell,
-            timetable,
-            lights,
-            occ,
-            ledger,
-            trace_t,
-            trace_a,
-        )
-    return collisions
+    parallel. ``consts[C_SIMPLE]`` selects :func:`_update_simple` (1; 2: every class has one
+    transmission stage and no effort curve) instead of :func:`_update_one` (0).
+    """
+    mode = consts[C_SIMPLE]
+    if mode > 1.5:
+        for i in prange(first, last):
+            _update_simple(
+                i, first, last, X, XN, S, cls, P, LAW, sv, se, 1, cv, cf, 0, consts,
+                limit_val[0], grade_cos[0], grade_sin[0], ledger,
+            )  # fmt: skip
+    elif mode > 0.5:
+        for i in prange(first, last):
+            _update_simple(
+                i, first, last, X, XN, S, cls, P, LAW, sv, se, ns[cls[i]], cv, cf, nc[cls[i]],
+                consts, limit_val[0], grade_cos[0], grade_sin[0], ledger,
+            )  # fmt: skip
+    else:
+        for i in prange(first, last):
+            _update_one(
+                i, first, last, t, X, XN, S, cls, P, LAW, sv, se, ns, cv, cf, nc, consts,
+                grade_pos, grade_cos, grade_sin, limit_pos, limit_val, stop_pos, stop_dwell,
+                timetable, lights, occ, ledger, trace_t, trace_a,
+            )  # fmt: skip
 
 
 @njit(cache=True)
@@ -670,8 +725,8 @@ def advance(
 ):
     """Advance the simulation by ``nsteps`` steps; the state after them is in X.
 
-    ``state`` = [t, first, last, next_entry, step, n_traj_rows, collisions]: time, active range,
-    next vehicle waiting to enter, step counter, trajectory rows written, collision count.
+    ``state`` = [t, first, last, next_entry, step, n_traj_rows]: time, active range, next
+    vehicle waiting to enter, step counter, trajectory rows written.
     Entries (open line): vehicle ``next_entry`` enters when t >= its entry time and the gap to
     the last vehicle allows (its law's equilibrium gap; for fixed block the headway distance
     LE + LT + (n − 1)·LB), at the position it would have reached since its entry time, at most
@@ -722,7 +777,6 @@ def advance(
                     S[q, k] = 0.0
                 cur[X_X, k] = pos
                 cur[X_V, k] = v_in
-                cur[X_A, k] = 0.0
                 S[V_TIN, k] = t - pos / v_in if v_in > 0 else t
                 S[V_TOUT, k] = np.nan
                 S[V_TARGET, k] = np.inf
@@ -734,7 +788,7 @@ def advance(
                 state[2] = last
         if lb > 0.0:
             _occupancy(first, last, cur, cls, LAW, lb, occ)
-        state[6] += _step_all(
+        _step_all(
             first,
             last,
             t,
@@ -827,7 +881,7 @@ def advance(
                 traj[r, 1] = i
                 traj[r, 2] = cur[X_X, i]
                 traj[r, 3] = cur[X_V, i]
-                traj[r, 4] = cur[X_A, i]
+                traj[r, 4] = (cur[X_V, i] - nxt[X_V, i]) / dt
                 r += 1
             state[5] = r
         state[0] = t1

@@ -346,7 +346,8 @@ def _schedule_offsets(sc: Scenario) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class SimResult:
-    """Result of :func:`run`: tables in SI with unit suffixes (see :meth:`to_pandas`)."""
+    """Result of :func:`run`: tables in SI with unit suffixes (see :meth:`to_pandas`);
+    ``collisions`` is the number of vehicles whose gap to their leader was ever negative."""
 
     scenario: Scenario
     vehicles: pd.DataFrame
@@ -435,9 +436,14 @@ def run(
     scenario: Scenario,
     progress: Callable[[float, float], None] | None = None,
     reference: bool = False,
+    specialise: bool = True,
 ) -> SimResult:
     """Run a scenario. ``progress(t, duration)`` is called between chunks of steps.
-    ``reference=True`` runs the pure-Python reference kernel (slow; for tests)."""
+    ``reference=True`` runs the pure-Python reference kernel (slow; for tests).
+    ``specialise=True`` steps scenarios in which every class follows the driver or CBTC law, on a
+    line without lights and with one speed limit and one grade, with a streamlined update (the
+    same decisions and physics without the lookups that cannot apply); ``False`` forces the
+    general update (for tests: both give the same result)."""
     import time as _time
 
     if reference:
@@ -482,6 +488,14 @@ def run(
     sched = _schedule_offsets(sc)
     first_stop = int(np.searchsorted(stop_pos, 1e-9))  # skip a stop at the origin
     consts[M.C_FIRST_STOP] = first_stop
+    if (
+        specialise
+        and all(c.law in ("driver", "cbtc") for c in sc.classes)
+        and not sc.lights
+        and len(rt.limit_positions) == 1
+        and len(rt.grade_positions) == 1
+    ):
+        consts[M.C_SIMPLE] = 2.0 if (ns == 1).all() and (nc == 0).all() else 1.0
     lights = np.array([[lt.position, lt.red, lt.green, lt.offset] for lt in sc.lights]).reshape(
         -1, 4
     )
@@ -501,7 +515,7 @@ def run(
         traj = np.zeros((min(rows, 50_000_000), 5))
     else:
         traj = np.zeros((0, 5))
-    state = np.zeros(7)
+    state = np.zeros(6)
     # ---- initial platoon
     if sc.demand.kind == "platoon":
         _place_platoon(sc, X, S, cls, LAW, state, n)
@@ -820,7 +834,7 @@ def _result(
         sections=sections,
         queues=queues,
         trajectories=trajectories,
-        collisions=int(state[6]),
+        collisions=int(np.count_nonzero(s[M.V_MINGAP] < -1e-9)),
         steps=nsteps,
         wall_time=wall,
         extra={"updates": updates, "entry_time": entry_time},
