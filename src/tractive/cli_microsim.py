@@ -62,7 +62,7 @@ def sim_cmd(
             written.append(str(out / "time_space.png"))
     summary = res.summary()
     per_class = (
-        res.vehicles.groupby("class")
+        res.vehicles.groupby("class", observed=True)
         .agg(
             vehicles=("vehicle", "size"),
             mean_travel_time_s=("travel_time_s", "mean"),

@@ -676,7 +676,13 @@ def _result(
     s = S[:, :n_in]
     x = X[:, :n_in]
     led = ledger[:, :n_in]
-    names = np.array([c.name for c in sc.classes])
+    names = [c.name for c in sc.classes]
+    # the class column as a categorical (one byte per vehicle instead of a string each)
+    class_col: Any = (
+        pd.Categorical.from_codes(cls[:n_in], categories=names)
+        if len(set(names)) == len(names)
+        else np.array(names)[cls[:n_in]]
+    )
     me = P[cls[:n_in], K.P_ME]
     # kinetic energy change from entry speed to the current (or exit) speed
     if sc.demand.kind == "platoon":
@@ -691,48 +697,44 @@ def _result(
     led[K.L_AUX] = P[cls[:n_in], K.P_PAUX] * (t_end - s[M.V_TIN])
     friction = led[K.L_ROLL] + led[K.L_AIR]
     resid = led[K.L_TRACTION] - (dk + led[K.L_GRAV] + friction + led[K.L_BRAKE] + led[K.L_EBRAKE])
-    largest = np.maximum.reduce(
-        [
-            np.abs(led[K.L_TRACTION]),
-            np.abs(dk),
-            np.abs(led[K.L_GRAV]),
-            friction,
-            led[K.L_BRAKE],
-            led[K.L_EBRAKE],
-            np.full(n_in, 1e-300),
-        ]
-    )
+    largest = np.maximum(np.abs(led[K.L_TRACTION]), 1e-300)
+    for term in (np.abs(dk), np.abs(led[K.L_GRAV]), friction, led[K.L_BRAKE], led[K.L_EBRAKE]):
+        np.maximum(largest, term, out=largest)
     tank = np.zeros(n_in)
     for k, c in enumerate(sc.classes):
         m = cls[:n_in] == k
         chain = _chain_for(c.vehicle)
         tank[m] = chain.tank_energy(led[K.L_MOTOR, m], led[K.L_AUX, m], led[K.L_REGEN, m])
-    vehicles = pd.DataFrame(
-        {
-            "vehicle": np.arange(n_in),
-            "class": names[cls[:n_in]],
-            "entry_time_s": s[M.V_TIN],
-            "exit_time_s": s[M.V_TOUT],
-            "travel_time_s": s[M.V_TOUT] - s[M.V_TIN],
-            "position_m": x[M.X_X],
-            "speed_mps": x[M.X_V],
-            "min_gap_m": s[M.V_MINGAP],
-            "max_stop_error_m": s[M.V_STOPERR],
-            "traction_energy_kwh": led[K.L_TRACTION] / J_PER_KWH,
-            "motor_energy_kwh": led[K.L_MOTOR] / J_PER_KWH,
-            "friction_energy_kwh": friction / J_PER_KWH,
-            "brake_energy_kwh": led[K.L_BRAKE] / J_PER_KWH,
-            "electric_brake_energy_kwh": led[K.L_EBRAKE] / J_PER_KWH,
-            "regenerated_energy_kwh": led[K.L_REGEN] / J_PER_KWH,
-            "kinetic_energy_kwh": dk / J_PER_KWH,
-            "potential_energy_kwh": led[K.L_GRAV] / J_PER_KWH,
-            "auxiliary_energy_kwh": led[K.L_AUX] / J_PER_KWH,
-            "tank_energy_kwh": tank / J_PER_KWH,
-            "balance_residual_j": resid,
-            "relative_balance_residual": np.abs(resid) / largest,
-        }
-    )
-    vehicles.loc[vehicles["min_gap_m"] == np.inf, "min_gap_m"] = np.nan
+    # the float columns are written into one block that the frame uses without a copy (the
+    # peak memory stays near the state plus the table)
+    kwh = 1.0 / J_PER_KWH
+    float_cols = {
+        "entry_time_s": lambda: s[M.V_TIN],
+        "exit_time_s": lambda: s[M.V_TOUT],
+        "travel_time_s": lambda: s[M.V_TOUT] - s[M.V_TIN],
+        "position_m": lambda: x[M.X_X],
+        "speed_mps": lambda: x[M.X_V],
+        "min_gap_m": lambda: np.where(np.isinf(s[M.V_MINGAP]), np.nan, s[M.V_MINGAP]),
+        "max_stop_error_m": lambda: s[M.V_STOPERR],
+        "traction_energy_kwh": lambda: led[K.L_TRACTION] * kwh,
+        "motor_energy_kwh": lambda: led[K.L_MOTOR] * kwh,
+        "friction_energy_kwh": lambda: friction * kwh,
+        "brake_energy_kwh": lambda: led[K.L_BRAKE] * kwh,
+        "electric_brake_energy_kwh": lambda: led[K.L_EBRAKE] * kwh,
+        "regenerated_energy_kwh": lambda: led[K.L_REGEN] * kwh,
+        "kinetic_energy_kwh": lambda: dk * kwh,
+        "potential_energy_kwh": lambda: led[K.L_GRAV] * kwh,
+        "auxiliary_energy_kwh": lambda: led[K.L_AUX] * kwh,
+        "tank_energy_kwh": lambda: tank * kwh,
+        "balance_residual_j": lambda: resid,
+        "relative_balance_residual": lambda: np.abs(resid) / largest,
+    }
+    block = np.empty((len(float_cols), n_in))
+    for k, fill in enumerate(float_cols.values()):
+        block[k] = fill()
+    vehicles = pd.DataFrame(block.T, columns=list(float_cols), copy=False)
+    vehicles.insert(0, "class", class_col)
+    vehicles.insert(0, "vehicle", np.arange(n_in))
     interval = sc.interval
     nint = det_count.shape[1]
     starts = np.arange(nint) * interval
