@@ -179,14 +179,15 @@ class TractiveTiming:
         return self.updates / self.run_s
 
 
-def time_tractive(n: int, steps: int, repeat: int = 3) -> TractiveTiming:
+def time_tractive(n: int, steps: int, repeat: int = 3, specialise: bool = True) -> TractiveTiming:
     """Best of ``repeat`` runs (kernel loop and wall clock of microsim.run; at least 2 runs,
-    fewer than ``repeat`` when they take more than 4 s together)."""
+    fewer than ``repeat`` when they take more than 4 s together). ``specialise=False`` forces
+    the general update (the one lines with lights, stops, signals or several limits take)."""
     sc = speed_scenario(n, steps)
     kernel, wall, updates = [], [], 0.0
     for _ in range(repeat):
         t0 = time.perf_counter()
-        res = ms.run(sc)
+        res = ms.run(sc, specialise=specialise)
         wall.append(time.perf_counter() - t0)
         kernel.append(res.wall_time)
         updates = float(res.extra["updates"])
@@ -754,10 +755,13 @@ def main() -> int:
     try:
         # ---- 1. vehicle updates per second
         rows = []
+        general: TractiveTiming | None = None
         for n in sizes:
             steps = steps_of[n]
             load = OtherLoad()
             tt = time_tractive(n, steps, repeat=5)
+            if n == max(sizes):
+                general = time_tractive(n, steps, repeat=3, specialise=False)
             numba.set_num_threads(1)
             try:
                 t1 = time_tractive(n, steps, repeat=2)
@@ -812,6 +816,18 @@ def main() -> int:
             ratio = big[0][2].kernel_ups / big[0][4].per_step_ups
             verdict = "met" if ratio >= 50 else "NOT met"
             print(f"goal >= 50x SUMO at N = 100,000: {ratio:.1f}x -> {verdict}")
+        if general is not None:
+            n_big, _, _, _, st_big, _ = rows[-1]
+            text = (
+                f", {general.kernel_ups / st_big.per_step_ups:.1f}x SUMO"
+                if st_big is not None
+                else ""
+            )
+            print(
+                f"this scenario takes the streamlined update (driver law, no lights, one limit, "
+                f"one grade); the general update\n(specialise=False, as on lines with lights, "
+                f"stops or signals) at N = {n_big:,}: {general.kernel_ups / 1e6:.1f}M{text}"
+            )
 
         # ---- 2. scaling
         print("\n2. Cost of tractive per vehicle-step (kernel loop; run() in brackets)")

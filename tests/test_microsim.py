@@ -174,6 +174,29 @@ def test_ring_settles_at_the_equilibrium_of_eq_2_6():
     assert res.collisions == 0
 
 
+def test_ring_with_a_long_red_queues_every_vehicle():
+    """A ring with one light that stays red: every vehicle ends up standing behind it, so the
+    longest queue is the number of vehicles (counted once each across the ring's seam); the
+    kernel counts exactly N vehicle updates per step."""
+    n = 20
+    sc = ms.Scenario(
+        route=tv.Route.simple(1000.0, speed_limit=15.0),
+        classes=(driver(),),
+        demand=ms.Demand(kind="platoon", vehicles=n, initial_speed=10.0),
+        duration=400.0,
+        dt=0.5,
+        ring=True,
+        lights=(ms.TrafficLight(500.0, 10_000.0, 10.0),),
+        interval=10.0,
+    )
+    res = ms.run(sc)
+    q = res.queues["max_queue_veh"].to_numpy()
+    assert q[-1] == n
+    assert q[0] < n  # at first the vehicles are still moving round
+    assert res.extra["updates"] == n * 800
+    assert res.collisions == 0
+
+
 # ---- fixed block -------------------------------------------------------------------------------
 def test_fixed_block_headway_equals_closed_form():
     """Trains dispatched as fast as the signals allow (no driver sees a yellow): the measured

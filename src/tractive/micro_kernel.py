@@ -682,6 +682,42 @@ def _detect(
 
 
 @njit(cache=True)
+def _queue(xs, first, last, X, ring, length, v_queue):
+    """Number of vehicles standing (speed below ``v_queue``) in a row directly behind the stop
+    line at ``xs``: from the first vehicle behind it (on a ring: the nearest one behind it,
+    lap-wise) backwards while they stand; on a ring at most every vehicle once."""
+    if last <= first:
+        return 0
+    if ring:
+        lo = first
+        best = np.inf
+        for i in range(first, last):
+            d = (xs - X[X_X, i]) % length
+            if d <= 0.0:
+                d = length
+            if d < best:
+                best = d
+                lo = i
+    else:
+        lo = first
+        hi = last
+        while lo < hi:  # vehicles are sorted by position
+            mid = (lo + hi) // 2
+            if X[X_X, mid] >= xs:
+                lo = mid + 1
+            else:
+                hi = mid
+    n = 0
+    i = lo
+    while n < last - first and i < last and X[X_V, i] < v_queue:
+        n += 1
+        i += 1
+        if ring and i == last:
+            i = first  # the first vehicle follows the last one
+    return n
+
+
+@njit(cache=True)
 def advance(
     nsteps,
     state,
@@ -725,8 +761,8 @@ def advance(
 ):
     """Advance the simulation by ``nsteps`` steps; the state after them is in X.
 
-    ``state`` = [t, first, last, next_entry, step, n_traj_rows]: time, active range, next
-    vehicle waiting to enter, step counter, trajectory rows written.
+    ``state`` = [t, first, last, next_entry, step, n_traj_rows, updates]: time, active range,
+    next vehicle waiting to enter, step counter, trajectory rows written, vehicle updates done.
     Entries (open line): vehicle ``next_entry`` enters when t >= its entry time and the gap to
     the last vehicle allows (its law's equilibrium gap; for fixed block the headway distance
     LE + LT + (n − 1)·LB), at the position it would have reached since its entry time, at most
@@ -788,6 +824,7 @@ def advance(
                 state[2] = last
         if lb > 0.0:
             _occupancy(first, last, cur, cls, LAW, lb, occ)
+        state[6] += last - first
         _step_all(
             first,
             last,
@@ -852,23 +889,11 @@ def advance(
                     nxt[q, first] = cur[q, first]
                 first += 1
             state[1] = first
-            # ---- queues at lights: vehicles stopped in a row behind the stop line
+        # ---- queues at lights: vehicles stopped in a row behind the stop line
+        if nint > 0:
             for k in range(lights.shape[0]):
-                xs = lights[k, 0]
-                lo = first
-                hi = last
-                while lo < hi:  # vehicles are sorted by position
-                    mid = (lo + hi) // 2
-                    if cur[X_X, mid] >= xs:
-                        lo = mid + 1
-                    else:
-                        hi = mid
-                n = 0
-                i = lo
-                while i < last and cur[X_V, i] < consts[C_QUEUE_SPEED]:
-                    n += 1
-                    i += 1
-                if nint > 0 and n > queue_max[k, iv]:
+                n = _queue(lights[k, 0], first, last, cur, ring, length, consts[C_QUEUE_SPEED])
+                if n > queue_max[k, iv]:
                     queue_max[k, iv] = n
         # ---- trajectories
         step = int(state[4])

@@ -515,7 +515,7 @@ def run(
         traj = np.zeros((min(rows, 50_000_000), 5))
     else:
         traj = np.zeros((0, 5))
-    state = np.zeros(6)
+    state = np.zeros(7)
     # ---- initial platoon
     if sc.demand.kind == "platoon":
         _place_platoon(sc, X, S, cls, LAW, state, n)
@@ -569,18 +569,16 @@ def run(
         trace_a,
     )
     t0 = _time.perf_counter()
-    updates = 0.0
     done = 0
     chunk = max(1, min(nsteps, 2000))
     while done < nsteps:
         k = min(chunk, nsteps - done)
-        active_before = state[2] - state[1]
         mk.advance(k, state, *args)
-        updates += k * 0.5 * (active_before + state[2] - state[1])
         done += k
         if progress is not None:
             progress(float(state[0]), sc.duration)
     wall = _time.perf_counter() - t0
+    updates = float(state[6])
     return _result(
         sc,
         X,
