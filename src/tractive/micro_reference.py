@@ -1,0 +1,199 @@
+"""A small NumPy reference of one microsimulation step: laws 1 (driver) and 4 (CBTC) on a line
+without lights, stops or signals, with one speed limit and one grade.
+
+Written from the definitions (docs/microsim.md, seed Eq. 2.6 and 2.7, the forces of §2.2 from
+:mod:`tractive.forces`), vectorised over vehicles with NumPy and independent of the numba kernel
+(:mod:`tractive.micro_kernel`); the tests step the kernel and this function from the same
+states and compare the results. Slow (a few array passes per class); not for production runs.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from tractive import forces as F
+
+
+def _class_arrays(classes: Sequence[Any], cls: np.ndarray) -> dict[str, np.ndarray]:
+    """Per-vehicle parameters of the classes (vehicle and law), SI."""
+    rows = []
+    for c in classes:
+        v = c.vehicle
+        scale = 0.5 + 0.5 * v.aggressiveness
+        rows.append(
+            {
+                "mtot": v.total_mass,
+                "me": v.equivalent_mass,
+                "fmax": v.tractive_force_limit,
+                "vl": v.line_speed,
+                "acc": v.comfort_acceleration * scale,
+                "dec": v.service_deceleration * scale,
+                "emerg": v.emergency_deceleration,
+                "share": v.regeneration_share,
+                "te": c.TE,
+                "ae": c.aE,
+                "af": max(c.aF, c.aE),  # a leader braking harder than the follower is worse
+                "tc": c.comfort_time,
+                "ac": c.comfort_deceleration or 0.0,
+                "gap0": c.min_gap,
+                "length": v.vehicle_length,
+            }
+        )
+    return {k: np.array([r[k] for r in rows], dtype=float)[cls] for k in rows[0]}
+
+
+def _largest_speed(a: np.ndarray, b: np.ndarray, room: np.ndarray) -> np.ndarray:
+    """Largest v >= 0 with v²/(2a) + b·v <= room (0 for room <= 0)."""
+    r = np.maximum(room, 0.0)
+    return (np.sqrt(b * b + 2.0 * r / a) - b) * a
+
+
+def driver_step(
+    x: np.ndarray,
+    v: np.ndarray,
+    classes: Sequence[Any],
+    cls: np.ndarray,
+    dt: float,
+    speed_limit: float,
+    grade: float = 0.0,
+    ring_length: float | None = None,
+) -> dict[str, np.ndarray]:
+    """One synchronous step of vehicles at positions ``x`` (m, in line order: the leader of
+    vehicle i is i − 1; on a ring of length ``ring_length`` the leader of the first is the
+    last, one lap ahead) with speeds ``v`` (m/s); ``classes`` are the scenario's
+    :class:`~tractive.microsim.VehicleClass` objects and ``cls`` the class of each vehicle.
+
+    Decision (from the state at the start of the step): the target speed is min(VL, limit),
+    lowered to the largest end-of-step speed v₂ that keeps Eq. 2.6 to a leader that brakes at
+    max(aF, aE) during the step (reaction time TE − dt: the update adds one step) and, when
+    the class has a comfort deceleration, Eq. 2.7 to a leader going on at constant speed; the
+    demanded acceleration (v₂ − v)/dt is limited to the comfort acceleration, and from below
+    to −aE (safe distance) or the service deceleration (comfort); when not even a standstill
+    at the end of the step keeps the gap, the vehicle stops in the distance that is left.
+    Motion (constant forces over the step, position from the mean speed): rolling, air and
+    grade resistance at the start speed; traction up to the force limit (and effort curve)
+    and up to ηT·Pmax at the step's mean speed; brakes up to ME·aE plus the resistances, a
+    share of them electric (at most Pmax/v and the force limit); a vehicle that would reverse
+    stops inside the step.
+
+    Returns arrays ``x``, ``v`` (after the step) and the works of the step (J): ``traction``,
+    ``motor``, ``roll``, ``air``, ``brake``, ``ebrake``, ``grav``.
+    """
+    x = np.asarray(x, dtype=float)
+    v = np.asarray(v, dtype=float)
+    cls = np.asarray(cls)
+    n = x.size
+    p = _class_arrays(classes, cls)
+    # ---- the leader: gap and speed (the front vehicle of an open line has none)
+    xl = np.empty(n)
+    xl[1:] = x[:-1]
+    vl = np.empty(n)
+    vl[1:] = v[:-1]
+    ll = np.empty(n)
+    ll[1:] = p["length"][:-1]
+    if ring_length is not None and n > 1:
+        xl[0], vl[0], ll[0] = x[-1] + ring_length, v[-1], p["length"][-1]
+    elif n:
+        xl[0], vl[0], ll[0] = np.inf, 0.0, 0.0
+    gap = xl - ll - x
+    has_leader = np.isfinite(xl)
+    # where the leader can be at the end of the step, braking at af, plus its stopping distance
+    af = p["af"]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t_stop = np.where(np.isinf(af), 0.0, np.minimum(vl / af, dt))
+        lead_run = np.where(
+            np.isinf(af),
+            0.0,
+            vl * t_stop - 0.5 * af * t_stop**2 + (vl - af * t_stop) ** 2 / (2 * af),
+        )
+    room = gap + lead_run - 0.5 * v * dt - p["gap0"]  # the follower moves (v + v₂)/2·dt
+    b_safe = np.maximum(p["te"] - dt, 0.0) + 0.5 * dt
+    v_safe = _largest_speed(p["ae"], b_safe, room)
+    target = np.minimum(float(speed_limit), p["vl"])
+    lower = -p["dec"]
+    blocked = has_leader & (room <= 0.0)  # not even a standstill after a full step is safe
+    by_safe = has_leader & (v_safe < target) | blocked
+    target = np.where(by_safe, v_safe, target)
+    lower = np.where(by_safe, -p["ae"], lower)
+    comfort = has_leader & (p["ac"] > 0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        room_c = gap + vl * dt - 0.5 * v * dt - p["gap0"] + vl * vl / (2 * p["ac"])
+        b_c = np.maximum(p["tc"] - dt, 0.0) + 0.5 * dt
+        v_comf = np.where(comfort, _largest_speed(p["ac"], b_c, room_c), np.inf)
+    by_comf = v_comf < target
+    target = np.where(by_comf, v_comf, target)
+    lower = np.where(by_comf, -p["dec"], lower)
+    a_cmd = np.clip((target - v) / dt, lower, p["acc"])
+    # no full step fits at any speed: stop within the distance left (not harder than aE)
+    left = np.maximum(room + 0.5 * v * dt, 1e-12)
+    a_cmd = np.where(blocked, np.maximum(np.minimum(a_cmd, -v * v / (2 * left)), -p["ae"]), a_cmd)
+    # ---- forces at the start speed (core force model, seed §2.2)
+    froll = np.zeros(n)
+    fair = np.zeros(n)
+    fgrav = np.zeros(n)
+    eta = np.ones(n)
+    fcap = p["fmax"].copy()
+    pmax = np.zeros(n)
+    for k, c in enumerate(classes):
+        m = cls == k
+        veh = c.vehicle
+        froll[m] = F.rolling_resistance(
+            v[m], veh.total_mass, veh.rolling_coefficient, veh.rolling_coefficient_quadratic, grade
+        )
+        fair[m] = F.air_drag(v[m], veh.drag_coefficient, veh.frontal_area, veh.air_density)
+        fgrav[m] = F.gravity_force(veh.total_mass, grade)
+        eta[m] = F.transmission_efficiency(veh, v[m])
+        cv, cf = veh.curve_arrays()
+        if cv.size:
+            fcap[m] = np.minimum(fcap[m], np.interp(v[m], cv, cf))
+        pmax[m] = veh.max_power
+    me = p["me"]
+    fres = froll + fair + fgrav
+    f_wheel = me * a_cmd + fres
+    # traction: the force limit, then ηT·Pmax at the mean speed of the step
+    ft = np.where(f_wheel >= 0, np.minimum(f_wheel, fcap), 0.0)
+    pw = eta * pmax
+    v1_force = v + (ft - fres) / me * dt
+    # ME·(v₁² − v₀²) = 2·ηT·P·dt − FR·(v₀ + v₁)·dt
+    bq = fres * dt
+    disc = bq * bq + 4 * me * (me * v * v + 2 * pw * dt - bq * v)
+    v1_power = (-bq + np.sqrt(np.maximum(disc, 0.0))) / (2 * me)
+    over = (ft * 0.5 * (v + v1_force) > pw) & (disc > 0) & (v + v1_power > 0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ft = np.where(over, np.minimum(ft, 2 * pw / (v + v1_power)), ft)
+    # brakes: at most ME·aE plus what the resistances do not already brake
+    fbrake = np.where(
+        f_wheel < 0, np.minimum(-f_wheel, me * p["emerg"] + np.maximum(0, -fres)), 0.0
+    )
+    with np.errstate(divide="ignore"):
+        ecap = np.where(v > 0, np.minimum(p["fmax"], pmax / v), p["fmax"])
+    feb = np.where(p["share"] > 0, np.minimum(p["share"] * fbrake, ecap), 0.0)
+    fb = fbrake - feb
+    # standing vehicles stay (brakes hold them); a vehicle that cannot start does not move
+    standing = (v <= 0) & (a_cmd <= 0)
+    stalled = (v <= 0) & (f_wheel >= 0) & (ft <= froll + fgrav)
+    still = standing | stalled
+    acc = (ft - fb - feb - froll - fair - fgrav) / me
+    v1 = v + acc * dt
+    with np.errstate(invalid="ignore", divide="ignore"):
+        dtu = np.where(v1 < 0, -v / acc, dt)
+    v1 = np.maximum(v1, 0.0)
+    ds = 0.5 * (v + v1) * dtu
+    zero = np.zeros(n)
+    ds = np.where(still, 0.0, ds)
+    v1 = np.where(still, 0.0, v1)
+    ft, fb, feb, froll, fair = (np.where(still, zero, f) for f in (ft, fb, feb, froll, fair))
+    return {
+        "x": x + ds,
+        "v": v1,
+        "traction": ft * ds,
+        "motor": ft * ds / eta,
+        "roll": froll * ds,
+        "air": fair * ds,
+        "brake": fb * ds,
+        "ebrake": feb * ds,
+        "grav": fgrav * ds,
+    }

@@ -1,0 +1,128 @@
+"""The numba micro kernel against the small NumPy reference step (tractive.micro_reference),
+step by step: from every state of a run, one reference step must give the kernel's next state;
+the works of all steps must add up to the kernel's per-vehicle energy ledger."""
+
+import numpy as np
+import pytest
+
+import tractive as tv
+from tractive import microsim as ms
+from tractive.energy import J_PER_KWH
+from tractive.micro_reference import driver_step
+
+CAR = tv.Vehicle(
+    name="ref-car",
+    empty_mass=1200.0,
+    max_power=60e3,
+    max_tractive_force=6e3,
+    line_speed=30.0,
+    drag_coefficient=0.3,
+    frontal_area=2.2,
+    rolling_coefficient=0.011,
+    rolling_coefficient_quadratic=1e-5,
+    emergency_deceleration=8.0,
+    service_deceleration=2.0,
+    comfort_acceleration=2.0,
+    vehicle_length=4.5,
+    regeneration_share=0.6,
+    regeneration_efficiency=0.7,
+    tractive_effort_curve=((0.0, 6e3), (10.0, 5e3), (30.0, 2e3)),
+)
+BUS = tv.vehicle.preset("urban-bus")  # transmission stages (0.6 below 20 km/h, 0.85 above)
+
+CLASSES = (
+    ms.VehicleClass(
+        name="car",
+        vehicle=CAR,
+        reaction_time=1.0,
+        emergency_deceleration=4.0,
+        failure_deceleration=6.0,
+        comfort_time=1.5,
+        comfort_deceleration=1.0,
+        min_gap=1.0,
+    ),
+    ms.VehicleClass(
+        name="cbtc", vehicle=CAR, law="cbtc", reaction_time=0.5, emergency_deceleration=3.0
+    ),
+    ms.VehicleClass(name="bus", vehicle=BUS, reaction_time=1.2, emergency_deceleration=2.5),
+)
+
+
+def _states(res, n, steps):
+    tr = res.trajectories
+    x = tr.pivot(index="time_s", columns="vehicle", values="position_m").to_numpy()
+    v = tr.pivot(index="time_s", columns="vehicle", values="speed_mps").to_numpy()
+    assert x.shape == (steps, n)
+    return x, v
+
+
+@pytest.mark.parametrize("ring", [False, True])
+def test_kernel_steps_like_the_numpy_reference(ring):
+    """Validation against an independent implementation: a mixed platoon (driver with comfort
+    criterion, CBTC brick wall, a bus with transmission stages; a car with an effort curve and
+    regenerative braking) on a 2 % grade: on the line released 3 m apart at 12 m/s, so that
+    followers brake at up to aE; on a dense ring from standstill, so that vehicles stand and
+    start one after the other, force- and power-limited. Every kernel
+    step equals the reference step from the same state to 1e-9 m and m/s, and the reference's
+    works summed over the run equal the kernel's ledger to 1e-9 relative."""
+    n, dt, steps = 12, 0.5, 240
+    cls = np.array([k % 3 for k in range(n)])
+    length, limit, grade = (200.0 if ring else 20_000.0), 16.0, 0.02
+    v0 = 0.0 if ring else 12.0
+    sc = ms.Scenario(
+        route=tv.Route.simple(length, grade=grade, speed_limit=limit),
+        ring=ring,
+        classes=CLASSES,
+        demand=ms.Demand(
+            kind="platoon",
+            vehicles=n,
+            initial_speed=v0,
+            initial_gap=None if ring else 3.0,
+            class_sequence=tuple(int(c) for c in cls),
+        ),
+        duration=steps * dt,
+        dt=dt,
+        trajectories=True,
+        trajectory_every=1,
+    )
+    res = ms.run(sc)
+    x, v = _states(res, n, steps)
+    # the state at t = 0: the platoon as placed (evenly on the ring; 3 m gaps on the line)
+    lengths = np.array([c.vehicle.vehicle_length for c in CLASSES])[cls]
+    if ring:
+        x0 = -length / n * np.arange(n)
+    else:
+        x0 = -np.concatenate([[0.0], np.cumsum(lengths[:-1] + 3.0)])
+        x0 -= x0[-1]
+    xs = np.vstack([x0, x])
+    vs = np.vstack([np.full(n, v0), v])
+    works = dict.fromkeys(("traction", "motor", "roll", "air", "brake", "ebrake", "grav"), 0.0)
+    braked = started = 0
+    for k in range(steps):
+        out = driver_step(
+            xs[k], vs[k], CLASSES, cls, dt, limit, grade, ring_length=length if ring else None
+        )
+        np.testing.assert_allclose(out["x"], xs[k + 1], rtol=0, atol=1e-9, err_msg=f"step {k}")
+        np.testing.assert_allclose(out["v"], vs[k + 1], rtol=0, atol=1e-9, err_msg=f"step {k}")
+        for key in works:
+            works[key] = works[key] + out[key]
+        braked += int(np.sum(vs[k + 1] < vs[k] - 2.0 * dt))
+        started += int(np.sum((vs[k] == 0.0) & (vs[k + 1] > 0.0)))
+    if ring:
+        assert started >= n - 1  # stood (brakes holding on the grade) and started
+    else:
+        assert braked > 0  # braking harder than the service deceleration
+    veh = res.vehicles
+    pairs = {
+        "traction_energy_kwh": works["traction"],
+        "motor_energy_kwh": works["motor"],
+        "friction_energy_kwh": works["roll"] + works["air"],
+        "brake_energy_kwh": works["brake"],
+        "electric_brake_energy_kwh": works["ebrake"],
+        "potential_energy_kwh": works["grav"],
+    }
+    for col, ref in pairs.items():
+        np.testing.assert_allclose(
+            veh[col].to_numpy() * J_PER_KWH, ref, rtol=1e-9, atol=1e-6, err_msg=col
+        )
+    assert works["ebrake"].sum() > 0  # regenerative braking took part
