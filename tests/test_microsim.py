@@ -471,3 +471,30 @@ def test_automatic_train_protection_brakes_harder_than_the_driver():
         decs[atp] = -tr[tr["vehicle"] == 1]["acceleration_mps2"].min()
     assert decs[True] == pytest.approx(metro.emergency_deceleration, rel=1e-6)
     assert decs[False] < decs[True]
+
+
+def test_time_space_plot_thins_dense_lines():
+    """With more vehicles on the line at once than ``max_lines``, every k-th vehicle is drawn
+    (k = ceil(at once / max_lines)), and the title says so."""
+    from matplotlib.collections import LineCollection
+
+    sc = ms.Scenario(
+        route=tv.Route.simple(3000.0, speed_limit=15.0),
+        classes=(driver(),),
+        demand=ms.Demand(kind="platoon", vehicles=30, initial_speed=5.0),
+        duration=20.0,
+        dt=0.5,
+        trajectories=True,
+        trajectory_every=1,
+    )
+    res = ms.run(sc)
+    fig = res.plot_time_space()
+    ax = fig.axes[0]
+    assert "every 3rd drawn" not in ax.get_title()
+    from tractive.plots.microsim import plot_time_space
+
+    fig = plot_time_space(res, max_lines=10)
+    ax = fig.axes[0]
+    assert "every 3rd drawn" in ax.get_title()
+    (lc,) = [c for c in ax.collections if isinstance(c, LineCollection)]
+    assert len(lc.get_segments()) == 10 * 39  # 10 vehicles, 40 points each

@@ -20,16 +20,19 @@ def _finish(fig: Any, path: str | None) -> Any:
     return fig
 
 
-def plot_time_space(result: SimResult, path: str | None = None, max_vehicles: int = 2000) -> Any:
+def plot_time_space(result: SimResult, path: str | None = None, max_lines: int = 40) -> Any:
     """Time–space diagram: one line per vehicle coloured by speed [km/h]; red lights as red
-    bars at their positions during red; stops as dotted lines (needs trajectories)."""
+    bars at their positions during red; stops as dotted lines (needs trajectories). When more
+    than ``max_lines`` vehicles are on the line at the same time, every k-th vehicle is drawn
+    (k in the title) so that the lines stay apart."""
     tr = result.to_pandas("trajectories")
     sc = result.scenario
     fig, ax = plt.subplots(figsize=(11, 6))
     segments, speeds = [], []
     ids = tr["vehicle"].unique()
-    if ids.size > max_vehicles:
-        ids = ids[:: int(np.ceil(ids.size / max_vehicles))]
+    at_once = int(tr.groupby("time_s").size().max()) if len(tr) else 0
+    every = max(1, int(np.ceil(at_once / max(max_lines, 1))))
+    ids = ids[::every]
     length = sc.route.length
     for vid in ids:
         g = tr[tr["vehicle"] == vid]
@@ -69,7 +72,11 @@ def plot_time_space(result: SimResult, path: str | None = None, max_vehicles: in
     ax.set_ylim(0, length)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("position [m]" + (" (mod ring length)" if sc.ring else ""))
-    ax.set_title(f"Time–space diagram: {sc.name} ({int(len(result.vehicles))} vehicles)")
+    drawn = ""
+    if every > 1:
+        suffix = {1: "st", 2: "nd", 3: "rd"}.get(every % 10 if every % 100 // 10 != 1 else 0, "th")
+        drawn = f"; every {every}{suffix} drawn"
+    ax.set_title(f"Time–space diagram: {sc.name} ({int(len(result.vehicles))} vehicles{drawn})")
     return _finish(fig, path)
 
 
