@@ -547,42 +547,15 @@ def _update_simple(
 
 
 @njit(cache=True, parallel=True, fastmath=FAST, error_model="numpy")
-def _step_all(
-    first,
-    last,
-    t,
-    X,
-    XN,
-    S,
-    cls,
-    P,
-    LAW,
-    sv,
-    se,
-    ns,
-    cv,
-    cf,
-    nc,
-    consts,
-    grade_pos,
-    grade_cos,
-    grade_sin,
-    limit_pos,
-    limit_val,
-    stop_pos,
-    stop_dwell,
-    timetable,
-    lights,
-    occ,
-    ledger,
-    trace_t,
-    trace_a,
-):
+def _step_all(first, last, t, X, XN, S, cls, ledger, fleet, line):
     """Decide and move every active vehicle: the new kinematics into XN (synchronous update:
     every decision reads the old state X; a vehicle writes only its own columns of S), in
     parallel. ``consts[C_SIMPLE]`` selects :func:`_update_simple` (1; 2: every class has one
     transmission stage and no effort curve) instead of :func:`_update_one` (0).
     """
+    P, LAW, sv, se, ns, cv, cf, nc = fleet
+    consts, grade_pos, grade_cos, grade_sin, limit_pos, limit_val = line[:6]
+    stop_pos, stop_dwell, timetable, lights, occ, trace_t, trace_a = line[6:]
     mode = consts[C_SIMPLE]
     if mode > 1.5:
         for i in prange(first, last):
@@ -620,25 +593,10 @@ def _occupancy(first, last, X, cls, LAW, lb, occ):
 
 
 @njit(cache=True)
-def _detect(
-    first,
-    last,
-    X,
-    XN,
-    cls,
-    LAW,
-    consts,
-    iv,
-    det_pos,
-    det_count,
-    det_speed,
-    det_occ,
-    sec_pos,
-    sec_ttd,
-    sec_tts,
-):
+def _detect(first, last, X, XN, cls, LAW, consts, iv, det):
     """Point detectors (count, speed sum, occupancy time) and sections (distance and time
     travelled inside, Edie) from the old and new positions of one step."""
+    det_pos, det_count, det_speed, det_occ, sec_pos, sec_ttd, sec_tts, _ = det
     dt = consts[C_DT]
     length = consts[C_LENGTH]
     ring = consts[C_RING] > 0.5
@@ -718,48 +676,16 @@ def _queue(xs, first, last, X, ring, length, v_queue):
 
 
 @njit(cache=True)
-def advance(
-    nsteps,
-    state,
-    X,
-    XN,
-    S,
-    cls,
-    entry_time,
-    P,
-    LAW,
-    sv,
-    se,
-    ns,
-    cv,
-    cf,
-    nc,
-    consts,
-    grade_pos,
-    grade_cos,
-    grade_sin,
-    limit_pos,
-    limit_val,
-    stop_pos,
-    stop_dwell,
-    timetable,
-    lights,
-    occ,
-    ledger,
-    det_pos,
-    det_count,
-    det_speed,
-    det_occ,
-    sec_pos,
-    sec_ttd,
-    sec_tts,
-    queue_max,
-    traj,
-    traj_every,
-    trace_t,
-    trace_a,
-):
+def advance(nsteps, state, X, XN, S, cls, entry_time, ledger, fleet, line, det, traj, traj_every):
     """Advance the simulation by ``nsteps`` steps; the state after them is in X.
+
+    Per vehicle: kinematics X and XN (the second buffer), state S, class ``cls``, entry time and
+    energy ledger. ``fleet`` = (P, LAW, stage speeds, stage efficiencies, stage counts, curve
+    speeds, curve forces, curve lengths): one row per class. ``line`` = (consts, grade
+    positions, cos α, sin α, limit positions, limits, stop positions, dwell times, timetable,
+    lights, block occupancy, trace times, trace accelerations). ``det`` = (detector positions,
+    counts, speed sums, occupancy times, sections, distance and time travelled in sections,
+    longest queue per light): per interval.
 
     ``state`` = [t, first, last, next_entry, step, n_traj_rows, updates]: time, active range,
     next vehicle waiting to enter, step counter, trajectory rows written, vehicle updates done.
@@ -770,6 +696,9 @@ def advance(
     and occupancy time; sections total distance and time travelled (Edie); lights the longest
     queue. ``traj`` (when it has rows) receives (t, vehicle, x, v, a) every ``traj_every`` steps.
     """
+    P, LAW = fleet[0], fleet[1]
+    consts, limit_val, lights, occ = line[0], line[5], line[9], line[10]
+    det_pos, det_count, sec_pos, sec_ttd, queue_max = det[0], det[1], det[4], det[5], det[7]
     dt = consts[C_DT]
     length = consts[C_LENGTH]
     ring = consts[C_RING] > 0.5
@@ -825,57 +754,11 @@ def advance(
         if lb > 0.0:
             _occupancy(first, last, cur, cls, LAW, lb, occ)
         state[6] += last - first
-        _step_all(
-            first,
-            last,
-            t,
-            cur,
-            nxt,
-            S,
-            cls,
-            P,
-            LAW,
-            sv,
-            se,
-            ns,
-            cv,
-            cf,
-            nc,
-            consts,
-            grade_pos,
-            grade_cos,
-            grade_sin,
-            limit_pos,
-            limit_val,
-            stop_pos,
-            stop_dwell,
-            timetable,
-            lights,
-            occ,
-            ledger,
-            trace_t,
-            trace_a,
-        )
+        _step_all(first, last, t, cur, nxt, S, cls, ledger, fleet, line)
         t1 = t + dt
         iv = min(int(t / interval), nint - 1) if nint > 0 else 0
         if det_pos.shape[0] + sec_pos.shape[0] > 0:
-            _detect(
-                first,
-                last,
-                cur,
-                nxt,
-                cls,
-                LAW,
-                consts,
-                iv,
-                det_pos,
-                det_count,
-                det_speed,
-                det_occ,
-                sec_pos,
-                sec_ttd,
-                sec_tts,
-            )
+            _detect(first, last, cur, nxt, cls, LAW, consts, iv, det)
         tmp = cur
         cur = nxt
         nxt = tmp

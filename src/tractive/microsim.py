@@ -529,20 +529,8 @@ def run(
         for q, (tq, aq) in enumerate(c.trace):
             trace_t[k, q] = tq
             trace_a[k, q] = aq
-    args = (
-        X,
-        XN,
-        S,
-        cls,
-        entry_time,
-        P,
-        LAW,
-        sv,
-        se,
-        ns,
-        cv,
-        cf,
-        nc,
+    fleet = (P, LAW, sv, se, ns, cv, cf, nc)
+    line = (
         consts,
         np.ascontiguousarray(rt.grade_positions),
         cos_a,
@@ -554,20 +542,11 @@ def run(
         sched,
         lights,
         occ,
-        ledger,
-        det_pos,
-        det_count,
-        det_speed,
-        det_occ,
-        sec_pos,
-        sec_ttd,
-        sec_tts,
-        queue_max,
-        traj,
-        int(sc.trajectory_every),
         trace_t,
         trace_a,
     )
+    det = (det_pos, det_count, det_speed, det_occ, sec_pos, sec_ttd, sec_tts, queue_max)
+    args = (X, XN, S, cls, entry_time, ledger, fleet, line, det, traj, int(sc.trajectory_every))
     t0 = _time.perf_counter()
     done = 0
     chunk = max(1, min(nsteps, 2000))
