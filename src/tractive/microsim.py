@@ -558,28 +558,7 @@ def run(
             progress(float(state[0]), sc.duration)
     wall = _time.perf_counter() - t0
     updates = float(state[6])
-    return _result(
-        sc,
-        X,
-        S,
-        ledger,
-        cls,
-        entry_time,
-        state,
-        det_pos,
-        det_count,
-        det_speed,
-        det_occ,
-        sec_pos,
-        sec_ttd,
-        sec_tts,
-        queue_max,
-        traj,
-        nsteps,
-        wall,
-        updates,
-        P,
-    )
+    return _result(sc, X, S, ledger, cls, entry_time, state, det, traj, nsteps, wall, updates, P)
 
 
 def _place_platoon(
@@ -626,28 +605,11 @@ def _place_platoon(
 
 
 def _result(
-    sc,
-    X,
-    S,
-    ledger,
-    cls,
-    entry_time,
-    state,
-    det_pos,
-    det_count,
-    det_speed,
-    det_occ,
-    sec_pos,
-    sec_ttd,
-    sec_tts,
-    queue_max,
-    traj,
-    nsteps,
-    wall,
-    updates,
-    P,
+    sc, X, S, ledger, cls, entry_time, state, det, traj, nsteps, wall, updates, P
 ) -> SimResult:  # type: ignore[no-untyped-def]
     from tractive.trip import _chain_for
+
+    det_pos, det_count, det_speed, det_occ, sec_pos, sec_ttd, sec_tts, queue_max = det
 
     n_in = int(state[3])
     s = S[:, :n_in]
