@@ -380,12 +380,13 @@ def test_compiled_kernel_matches_pure_python_reference():
 
 @pytest.mark.parametrize("ring", [False, True])
 @pytest.mark.parametrize("staged", [False, True])
-def test_streamlined_update_equals_general_update_and_reference(ring, staged):
+@pytest.mark.parametrize("light", [False, True])
+def test_streamlined_update_equals_general_update_and_reference(ring, staged, light):
     """Lines with only driver / CBTC classes, no lights, one limit and one grade take the
-    streamlined update (``specialise=True``; with ``staged`` a class has transmission stages,
-    otherwise the stage and curve lookups are compiled out). Compared with the general update
-    (``specialise=False``) and with the pure-Python reference: the same trajectories and
-    per-vehicle results."""
+    streamlined update (``specialise=True``; with a ``light`` the general one); without
+    ``staged`` no class has transmission stages and the stage and curve lookups are compiled
+    out. Compared with the fully general update (``specialise=False``) and with the pure-Python
+    reference: the same trajectories and per-vehicle results."""
     bus = tv.vehicle.preset("urban-bus")
     classes = (
         driver(comfort_time=1.5, comfort_deceleration=1.0),
@@ -407,6 +408,7 @@ def test_streamlined_update_equals_general_update_and_reference(ring, staged):
         duration=150.0,
         dt=0.5,
         detectors=(300.0,),
+        lights=(ms.TrafficLight(450.0, 25.0, 20.0),) if light else (),
         trajectories=True,
         trajectory_every=1,
     )

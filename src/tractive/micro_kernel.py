@@ -97,6 +97,10 @@ W_ATP = 11  # fixed block: 1 = automatic train protection brakes at aE when serv
 #             no longer suffices to stop before a red signal
 NLAW = 12  # columns given by the class; NLAW_ALL with the derived ones
 
+# ---- light rows: position, red time, green time, offset (s), and the state of the step ----
+LIGHT_RED = 4  # 1 while red (set by advance every step)
+NLIGHT = 5
+
 # ---- simulation constants (one array) ----------------------------------------------------------
 C_LENGTH = 0  # line length (ring circumference), m
 C_RING = 1  # 1: closed ring
@@ -106,8 +110,9 @@ C_ASPECTS = 4
 C_INTERVAL = 5  # detector aggregation interval, s
 C_QUEUE_SPEED = 6  # speed below which a vehicle counts as queued, m/s
 C_FIRST_STOP = 7  # index of the first stop served after the origin
-C_SIMPLE = 8  # 1, 2: only laws 1 and 4, no lights, one limit and one grade (see _step_all)
-NCONST = 9
+C_SIMPLE = 8  # 1: only laws 1 and 4, no lights, one limit and one grade (see _step_all)
+C_PLAIN = 9  # 1: every class has one transmission stage and no effort curve
+NCONST = 10
 
 # ---- per-vehicle state: X = (NX, N) kinematics (double-buffered), S = (NV, N) the rest ---------
 X_X = 0  # position, m
@@ -204,7 +209,8 @@ def equilibrium_gap(law, v, v_lead):
 
 @njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
 def _light_red(light, t):
-    """Light row (position, red time, green time, offset): red at time t? (red comes first)."""
+    """Light row (position, red time, green time, offset, ...): red at time t? (red comes
+    first). :func:`advance` stores the answer for the step in column ``LIGHT_RED``."""
     cycle = light[1] + light[2]
     ph = (t - light[3]) % cycle
     return ph < light[1]
@@ -340,7 +346,7 @@ def _control(
         for k in range(lights.shape[0]):
             xs = lights[k, 0]
             d = (xs - s_loc) % length if ring else xs - x
-            if d <= 0.0 or not _light_red(lights[k], t):
+            if d <= 0.0 or lights[k, LIGHT_RED] < 0.5:
                 continue
             if v * v > 2.0 * dec * d:
                 continue  # cannot stop comfortably any more: passes (amber)
@@ -406,10 +412,10 @@ def _update_one(
     LAW,
     sv,
     se,
-    ns,
+    ns_c,
     cv,
     cf,
-    nc,
+    nc_c,
     consts,
     grade_pos,
     grade_cos,
@@ -481,10 +487,10 @@ def _update_one(
         p,
         sv[c],
         se[c],
-        ns[c],
+        ns_c,
         cv[c],
         cf[c],
-        nc[c],
+        nc_c,
         v,
         a_cmd,
         False,
@@ -550,31 +556,40 @@ def _update_simple(
 def _step_all(first, last, t, X, XN, S, cls, ledger, fleet, line):
     """Decide and move every active vehicle: the new kinematics into XN (synchronous update:
     every decision reads the old state X; a vehicle writes only its own columns of S), in
-    parallel. ``consts[C_SIMPLE]`` selects :func:`_update_simple` (1; 2: every class has one
-    transmission stage and no effort curve) instead of :func:`_update_one` (0).
+    parallel. ``consts[C_SIMPLE]`` = 1 selects :func:`_update_simple` instead of
+    :func:`_update_one`; ``consts[C_PLAIN]`` = 1 (every class has one transmission stage and
+    no effort curve) passes the constant table sizes 1 and 0, so that the compiler drops the
+    stage and curve lookups.
     """
     P, LAW, sv, se, ns, cv, cf, nc = fleet
     consts, grade_pos, grade_cos, grade_sin, limit_pos, limit_val = line[:6]
     stop_pos, stop_dwell, timetable, lights, occ, trace_t, trace_a = line[6:]
-    mode = consts[C_SIMPLE]
-    if mode > 1.5:
+    simple = consts[C_SIMPLE] > 0.5
+    if simple and consts[C_PLAIN] > 0.5:
         for i in prange(first, last):
             _update_simple(
                 i, first, last, X, XN, S, cls, P, LAW, sv, se, 1, cv, cf, 0, consts,
                 limit_val[0], grade_cos[0], grade_sin[0], ledger,
             )  # fmt: skip
-    elif mode > 0.5:
+    elif simple:
         for i in prange(first, last):
             _update_simple(
                 i, first, last, X, XN, S, cls, P, LAW, sv, se, ns[cls[i]], cv, cf, nc[cls[i]],
                 consts, limit_val[0], grade_cos[0], grade_sin[0], ledger,
             )  # fmt: skip
+    elif consts[C_PLAIN] > 0.5:
+        for i in prange(first, last):
+            _update_one(
+                i, first, last, t, X, XN, S, cls, P, LAW, sv, se, 1, cv, cf, 0, consts,
+                grade_pos, grade_cos, grade_sin, limit_pos, limit_val, stop_pos, stop_dwell,
+                timetable, lights, occ, ledger, trace_t, trace_a,
+            )  # fmt: skip
     else:
         for i in prange(first, last):
             _update_one(
-                i, first, last, t, X, XN, S, cls, P, LAW, sv, se, ns, cv, cf, nc, consts,
-                grade_pos, grade_cos, grade_sin, limit_pos, limit_val, stop_pos, stop_dwell,
-                timetable, lights, occ, ledger, trace_t, trace_a,
+                i, first, last, t, X, XN, S, cls, P, LAW, sv, se, ns[cls[i]], cv, cf, nc[cls[i]],
+                consts, grade_pos, grade_cos, grade_sin, limit_pos, limit_val, stop_pos,
+                stop_dwell, timetable, lights, occ, ledger, trace_t, trace_a,
             )  # fmt: skip
 
 
@@ -753,6 +768,8 @@ def advance(nsteps, state, X, XN, S, cls, entry_time, ledger, fleet, line, det, 
                 state[2] = last
         if lb > 0.0:
             _occupancy(first, last, cur, cls, LAW, lb, occ)
+        for k in range(lights.shape[0]):  # the aspect of every light for this step
+            lights[k, LIGHT_RED] = 1.0 if _light_red(lights[k], t) else 0.0
         state[6] += last - first
         _step_all(first, last, t, cur, nxt, S, cls, ledger, fleet, line)
         t1 = t + dt

@@ -442,8 +442,9 @@ def run(
     ``reference=True`` runs the pure-Python reference kernel (slow; for tests).
     ``specialise=True`` steps scenarios in which every class follows the driver or CBTC law, on a
     line without lights and with one speed limit and one grade, with a streamlined update (the
-    same decisions and physics without the lookups that cannot apply); ``False`` forces the
-    general update (for tests: both give the same result)."""
+    same decisions and physics without the lookups that cannot apply), and compiles the stage
+    and curve lookups out when no class has several stages or an effort curve; ``False``
+    forces the general update (for tests: both give the same result)."""
     import time as _time
 
     if reference:
@@ -488,17 +489,17 @@ def run(
     sched = _schedule_offsets(sc)
     first_stop = int(np.searchsorted(stop_pos, 1e-9))  # skip a stop at the origin
     consts[M.C_FIRST_STOP] = first_stop
-    if (
-        specialise
-        and all(c.law in ("driver", "cbtc") for c in sc.classes)
-        and not sc.lights
-        and len(rt.limit_positions) == 1
-        and len(rt.grade_positions) == 1
-    ):
-        consts[M.C_SIMPLE] = 2.0 if (ns == 1).all() and (nc == 0).all() else 1.0
-    lights = np.array([[lt.position, lt.red, lt.green, lt.offset] for lt in sc.lights]).reshape(
-        -1, 4
-    )
+    if specialise:
+        consts[M.C_SIMPLE] = float(
+            all(c.law in ("driver", "cbtc") for c in sc.classes)
+            and not sc.lights
+            and len(rt.limit_positions) == 1
+            and len(rt.grade_positions) == 1
+        )
+        consts[M.C_PLAIN] = float((ns == 1).all() and (nc == 0).all())
+    lights = np.array(
+        [[lt.position, lt.red, lt.green, lt.offset, 0.0] for lt in sc.lights]
+    ).reshape(-1, M.NLIGHT)
     nint = int(np.ceil(sc.duration / sc.interval))
     det_pos = np.array(sc.detectors, dtype=float)
     det_count = np.zeros((det_pos.size, nint))
