@@ -429,6 +429,52 @@ def test_streamlined_update_equals_general_update_and_reference(ring, staged, li
     assert fast.trajectories["speed_mps"].max() > 10.0  # the vehicles did move
 
 
+@settings(max_examples=12, deadline=None)
+@given(
+    seq=st.lists(st.integers(0, 2), min_size=2, max_size=9),
+    v0=st.floats(0.0, 25.0),
+    spread=st.floats(1.2, 4.0),
+    grade=st.floats(-0.04, 0.04),
+    dt=st.sampled_from([0.2, 0.5, 1.0]),
+)
+def test_streamlined_update_property_equals_general_and_never_collides(seq, v0, spread, grade, dt):
+    """Property: random mixes of driver (with and without Eq. 2.7), CBTC and staged-bus
+    vehicles on a ring, any start speed, spacing `spread` times the longest vehicle, any grade
+    and step: the streamlined update gives the trajectories of the fully general update, and
+    no vehicle ever comes closer than 0 m to its leader."""
+    bus = tv.vehicle.preset("urban-bus")
+    classes = (
+        driver(reaction_time=1.0),
+        driver(name="cbtc", law="cbtc", reaction_time=1.0, failure_deceleration=float("inf")),
+        driver(name="bus", vehicle=bus, emergency_deceleration=2.5, comfort_deceleration=1.0),
+    )
+    n = len(seq)
+    ring = n * spread * 12.0
+    sc = ms.Scenario(
+        route=tv.Route.simple(ring, grade=grade, speed_limit=20.0),
+        ring=True,
+        classes=classes,
+        demand=ms.Demand(kind="platoon", initial_speed=v0, class_sequence=tuple(seq)),
+        duration=60.0,
+        dt=dt,
+        trajectories=True,
+        trajectory_every=1,
+    )
+    fast = ms.run(sc)
+    general = ms.run(sc, specialise=False)
+    np.testing.assert_allclose(
+        fast.trajectories.to_numpy(), general.trajectories.to_numpy(), rtol=1e-9, atol=1e-9
+    )
+    # from a feasible start (every gap at least the law's safe gap at v0) nobody collides
+    spacing = ring / n
+    lengths = [classes[k].vehicle.vehicle_length for k in seq]
+    gaps = [spacing - lengths[k - 1] for k in range(n)]  # the leader of 0 is the last one
+    need = [float(equilibrium_gap(classes[k].law_row(), v0, v0)) for k in seq]
+    if all(g >= r for g, r in zip(gaps, need, strict=True)):
+        assert fast.collisions == 0
+        assert fast.vehicles["min_gap_m"].min() >= -1e-9
+
+
 def test_bad_scenarios_raise_named_errors():
     with pytest.raises(tv.ParameterError, match="reaction_time"):
         ms.Scenario(
