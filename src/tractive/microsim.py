@@ -347,7 +347,9 @@ def _schedule_offsets(sc: Scenario) -> np.ndarray:
 @dataclass(frozen=True, eq=False)
 class SimResult:
     """Result of :func:`run`: tables in SI with unit suffixes (see :meth:`to_pandas`);
-    ``collisions`` is the number of vehicles whose gap to their leader was ever negative."""
+    ``collisions`` is the number of vehicles whose gap to their leader was ever negative;
+    ``wall_time`` the time of the stepping loop, s (without compiling the kernel on a first run
+    and without building the tables)."""
 
     scenario: Scenario
     vehicles: pd.DataFrame
@@ -548,6 +550,7 @@ def run(
     )
     det = (det_pos, det_count, det_speed, det_occ, sec_pos, sec_ttd, sec_tts, queue_max)
     args = (X, XN, S, cls, entry_time, ledger, fleet, line, det, traj, int(sc.trajectory_every))
+    mk.advance(0, state, *args)  # compile (first run) or load the kernel before the clock starts
     t0 = _time.perf_counter()
     done = 0
     chunk = max(1, min(nsteps, 2000))
