@@ -826,7 +826,8 @@ def main() -> int:
             print(
                 f"this scenario takes the streamlined update (driver law, no lights, one limit, "
                 f"one grade); the general update\n(specialise=False, as on lines with lights, "
-                f"stops or signals) at N = {n_big:,}: {general.kernel_ups / 1e6:.1f}M{text}"
+                f"several limits or grades, or timetable and fixed-block classes) at "
+                f"N = {n_big:,}: {general.kernel_ups / 1e6:.1f}M{text}"
             )
 
         # ---- 2. scaling

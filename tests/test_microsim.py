@@ -1,5 +1,7 @@
 """Line microsimulation (issue 4): each test compares the simulation with an independent value."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -177,7 +179,8 @@ def test_ring_settles_at_the_equilibrium_of_eq_2_6():
 def test_ring_with_a_long_red_queues_every_vehicle():
     """A ring with one light that stays red: every vehicle ends up standing behind it, so the
     longest queue is the number of vehicles (counted once each across the ring's seam); the
-    kernel counts exactly N vehicle updates per step."""
+    kernel counts exactly N vehicle updates per step. With two such lights every vehicle is
+    counted in exactly one of the two queues."""
     n = 20
     sc = ms.Scenario(
         route=tv.Route.simple(1000.0, speed_limit=15.0),
@@ -195,6 +198,15 @@ def test_ring_with_a_long_red_queues_every_vehicle():
     assert q[0] < n  # at first the vehicles are still moving round
     assert res.extra["updates"] == n * 800
     assert res.collisions == 0
+    # two lights that stay red: the vehicles split between them, each counted at one light
+    two = dataclasses.replace(
+        sc, lights=(ms.TrafficLight(250.0, 10_000.0, 10.0), ms.TrafficLight(750.0, 10_000.0, 10.0))
+    )
+    res = ms.run(two)
+    last = res.queues[res.queues["interval_start_s"] == res.queues["interval_start_s"].max()]
+    q = last["max_queue_veh"].to_numpy()
+    assert q.sum() == n and (q > 0).all()
+    assert (res.vehicles["speed_mps"] < 1e-6).all()
 
 
 # ---- fixed block -------------------------------------------------------------------------------
@@ -475,6 +487,26 @@ def test_streamlined_update_property_equals_general_and_never_collides(seq, v0, 
         assert fast.vehicles["min_gap_m"].min() >= -1e-9
 
 
+def test_collision_in_the_last_step_is_counted():
+    """A leader braking at 9 m/s² (beyond the follower's assumed aF) 1 m ahead: after one 1 s
+    step the follower's front is 2 m into the leader (by hand: leader 20·1 − 9/2 = 15.5 m,
+    follower at −3 m/s² (20 + 17)/2 = 18.5 m). The run has just that step, so only the check of
+    the final state sees it."""
+    lead = ms.VehicleClass(name="lead", vehicle=CAR, law="trace", trace=((0.0, -9.0),))
+    sc = ms.Scenario(
+        route=tv.Route.simple(1e4, speed_limit=40.0),
+        classes=(lead, driver()),
+        demand=ms.Demand(
+            kind="platoon", initial_speed=20.0, initial_gap=1.0, class_sequence=(0, 1)
+        ),
+        duration=1.0,
+        dt=1.0,
+    )
+    res = ms.run(sc)
+    assert res.collisions == 1
+    assert res.vehicles["min_gap_m"].iloc[1] == pytest.approx(1.0 + 15.5 - 18.5)
+
+
 def test_bad_scenarios_raise_named_errors():
     with pytest.raises(tv.ParameterError, match="reaction_time"):
         ms.Scenario(
@@ -490,6 +522,13 @@ def test_bad_scenarios_raise_named_errors():
         ms.Demand(kind="flow", flow=-1.0)
     with pytest.raises(tv.ParameterError, match="law"):
         driver(law="telepathy")
+    with pytest.raises(tv.ParameterError, match="class names must be unique"):
+        ms.Scenario(
+            route=tv.Route.simple(100.0),
+            classes=(driver(), driver(reaction_time=2.0)),
+            demand=ms.Demand(),
+            duration=10.0,
+        )
 
 
 def test_automatic_train_protection_brakes_harder_than_the_driver():
@@ -538,7 +577,7 @@ def test_time_space_plot_thins_dense_lines():
     res = ms.run(sc)
     fig = res.plot_time_space()
     ax = fig.axes[0]
-    assert "every 3rd drawn" not in ax.get_title()
+    assert "drawn" not in ax.get_title()
     from tractive.plots.microsim import plot_time_space
 
     fig = plot_time_space(res, max_lines=10)

@@ -112,7 +112,8 @@ C_QUEUE_SPEED = 6  # speed below which a vehicle counts as queued, m/s
 C_FIRST_STOP = 7  # index of the first stop served after the origin
 C_SIMPLE = 8  # 1: only laws 1 and 4, no lights, one limit and one grade (see _step_all)
 C_PLAIN = 9  # 1: every class has one transmission stage and no effort curve
-NCONST = 10
+C_QUEUE_GAP = 10  # largest gap to the vehicle ahead (or the stop line) within a queue, m
+NCONST = 11
 
 # ---- per-vehicle state: X = (NX, N) kinematics (double-buffered), S = (NV, N) the rest ---------
 X_X = 0  # position, m
@@ -655,38 +656,43 @@ def _detect(first, last, X, XN, cls, LAW, consts, iv, det):
 
 
 @njit(cache=True)
-def _queue(xs, first, last, X, ring, length, v_queue):
+def _queue(xs, first, last, X, cls, LAW, ring, length, v_queue, q_gap):
     """Number of vehicles standing (speed below ``v_queue``) in a row directly behind the stop
-    line at ``xs``: from the first vehicle behind it (on a ring: the nearest one behind it,
-    lap-wise) backwards while they stand; on a ring at most every vehicle once."""
+    line at ``xs``: the first vehicle behind the line with its front within ``q_gap`` of it,
+    then each follower while it stands within ``q_gap`` of the tail of the one ahead; on a ring
+    every vehicle at most once. Vehicles are sorted by position (decreasing with the index; on
+    a ring within less than one lap), so the first one behind the line is a binary search."""
     if last <= first:
         return 0
     if ring:
-        lo = first
-        best = np.inf
-        for i in range(first, last):
-            d = (xs - X[X_X, i]) % length
-            if d <= 0.0:
-                d = length
-            if d < best:
-                best = d
-                lo = i
-    else:
-        lo = first
-        hi = last
-        while lo < hi:  # vehicles are sorted by position
-            mid = (lo + hi) // 2
-            if X[X_X, mid] >= xs:
-                lo = mid + 1
-            else:
-                hi = mid
+        # the line's position in the lap window (X[last − 1], X[last − 1] + length]
+        base = X[X_X, last - 1]
+        xs = xs - math.floor((xs - base) / length) * length
+        if xs <= base:
+            xs += length
+    lo = first
+    hi = last
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if X[X_X, mid] >= xs:
+            lo = mid + 1
+        else:
+            hi = mid
+    if lo >= last:
+        return 0
     n = 0
     i = lo
-    while n < last - first and i < last and X[X_V, i] < v_queue:
+    ahead = xs  # the stop line, then the tail of the vehicle ahead
+    lap = 0.0
+    while n < last - first and X[X_V, i] < v_queue and ahead - (X[X_X, i] - lap) <= q_gap:
         n += 1
+        ahead = X[X_X, i] - lap - LAW[cls[i], W_LENGTH]
         i += 1
-        if ring and i == last:
-            i = first  # the first vehicle follows the last one
+        if i == last:
+            if not ring:
+                break
+            i = first  # on a ring the first vehicle follows the last one, a lap behind
+            lap = length
     return n
 
 
@@ -792,7 +798,10 @@ def advance(nsteps, state, X, XN, S, cls, entry_time, ledger, fleet, line, det, 
         # ---- queues at lights: vehicles stopped in a row behind the stop line
         if nint > 0:
             for k in range(lights.shape[0]):
-                n = _queue(lights[k, 0], first, last, cur, ring, length, consts[C_QUEUE_SPEED])
+                n = _queue(
+                    lights[k, 0], first, last, cur, cls, LAW, ring, length,
+                    consts[C_QUEUE_SPEED], consts[C_QUEUE_GAP],
+                )  # fmt: skip
                 if n > queue_max[k, iv]:
                     queue_max[k, iv] = n
         # ---- trajectories

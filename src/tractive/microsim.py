@@ -241,6 +241,9 @@ class Scenario:
     def __post_init__(self) -> None:
         if not self.classes:
             raise ParameterError("classes", "a scenario needs at least one vehicle class")
+        names = [c.name for c in self.classes]
+        if len(set(names)) != len(names):
+            raise ParameterError("classes", f"class names must be unique (got {names})")
         _positive("duration", self.duration)
         if not (1e-3 <= self.dt <= 10):
             raise ParameterError("dt", f"must be in [0.001, 10] s (got {self.dt})")
@@ -486,6 +489,7 @@ def run(
     consts[M.C_ASPECTS] = sc.aspects
     consts[M.C_INTERVAL] = sc.interval
     consts[M.C_QUEUE_SPEED] = 1.0
+    consts[M.C_QUEUE_GAP] = 10.0
     stop_pos = np.ascontiguousarray(rt.stop_positions)
     stop_dwell = np.ascontiguousarray(rt.dwell_times)
     sched = _schedule_offsets(sc)
@@ -619,13 +623,20 @@ def _result(
     s = S[:, :n_in]
     x = X[:, :n_in]
     led = ledger[:, :n_in]
-    names = [c.name for c in sc.classes]
+    # the kernel checks gaps at the start of each step: check the final state as well
+    first, last = int(state[1]), int(state[2])
+    if last - first > 1:
+        xa = X[M.X_X, first:last]
+        tails = xa - np.array([c.vehicle.vehicle_length for c in sc.classes])[cls[first:last]]
+        gaps = tails[:-1] - xa[1:]
+        if sc.ring:
+            gaps = np.append(gaps, tails[-1] + sc.route.length - xa[0])
+            followers = np.append(np.arange(first + 1, last), first)
+        else:
+            followers = np.arange(first + 1, last)
+        np.minimum.at(S[M.V_MINGAP], followers, gaps)
     # the class column as a categorical (one byte per vehicle instead of a string each)
-    class_col: Any = (
-        pd.Categorical.from_codes(cls[:n_in], categories=names)
-        if len(set(names)) == len(names)
-        else np.array(names)[cls[:n_in]]
-    )
+    class_col = pd.Categorical.from_codes(cls[:n_in], categories=[c.name for c in sc.classes])
     me = P[cls[:n_in], K.P_ME]
     # kinetic energy change from entry speed to the current (or exit) speed
     if sc.demand.kind == "platoon":

@@ -20,22 +20,29 @@ def _finish(fig: Any, path: str | None) -> Any:
     return fig
 
 
-def plot_time_space(result: SimResult, path: str | None = None, max_lines: int = 40) -> Any:
+def plot_time_space(
+    result: SimResult, path: str | None = None, max_lines: int = 40, max_vehicles: int = 2000
+) -> Any:
     """Time–space diagram: one line per vehicle coloured by speed [km/h]; red lights as red
     bars at their positions during red; stops as dotted lines (needs trajectories). When more
-    than ``max_lines`` vehicles are on the line at the same time, every k-th vehicle is drawn
-    (k in the title) so that the lines stay apart."""
+    than ``max_lines`` vehicles are on the line at the same time, or more than ``max_vehicles``
+    in all, every k-th vehicle is drawn (k in the title) so that the lines stay apart."""
     tr = result.to_pandas("trajectories")
     sc = result.scenario
     fig, ax = plt.subplots(figsize=(11, 6))
     segments, speeds = [], []
     ids = tr["vehicle"].unique()
     at_once = int(tr.groupby("time_s").size().max()) if len(tr) else 0
-    every = max(1, int(np.ceil(at_once / max(max_lines, 1))))
-    ids = ids[::every]
+    every = max(
+        1,
+        int(np.ceil(at_once / max(max_lines, 1))),
+        int(np.ceil(ids.size / max(max_vehicles, 1))),
+    )
+    drawn_ids = set(ids[::every].tolist())
     length = sc.route.length
-    for vid in ids:
-        g = tr[tr["vehicle"] == vid]
+    for vid, g in tr.groupby("vehicle", sort=True):
+        if vid not in drawn_ids:
+            continue
         t = g["time_s"].to_numpy()
         x = g["position_m"].to_numpy()
         if sc.ring:
