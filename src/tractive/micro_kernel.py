@@ -151,14 +151,6 @@ def _lookup(pos, val, s):
 
 
 @njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
-def _root(a_coef, b_coef, g):
-    """Largest v >= 0 with a·v² + b·v <= g (0 when g <= 0)."""
-    if g <= 0.0:
-        return 0.0
-    return (-b_coef + math.sqrt(b_coef * b_coef + 4.0 * a_coef * g)) / (2.0 * a_coef)
-
-
-@njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
 def safe_speed(gap, v, v_lead, ae, af_eff, b_coef, dt, min_gap):
     """Largest speed at the end of the step that keeps gap >= dS (Eq. 2.6) whatever the leader
     does within its failure deceleration during the step (synchronous update), m/s.
