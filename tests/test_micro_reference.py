@@ -56,21 +56,41 @@ def _states(res, n, steps):
     return x, v
 
 
-@pytest.mark.parametrize("ring", [False, True])
-def test_kernel_steps_like_the_numpy_reference(ring):
+STREET = tv.Route(
+    length=3000.0,
+    grade_positions=np.array([0.0, 500.0, 1200.0]),
+    grades=np.array([0.02, -0.03, 0.01]),
+    limit_positions=np.array([0.0, 800.0, 1400.0]),
+    speed_limits=np.array([16.0, 8.0, 14.0]),
+    stop_positions=np.array([0.0, 3000.0]),
+    dwell_times=np.array([0.0, 0.0]),
+    stop_names=("start", "end"),
+    name="street",
+)
+LIGHTS = (ms.TrafficLight(600.0, 20.0, 25.0), ms.TrafficLight(1500.0, 30.0, 20.0, 10.0))
+
+
+@pytest.mark.parametrize("case", ["line", "ring", "street"])
+def test_kernel_steps_like_the_numpy_reference(case):
     """Validation against an independent implementation: a mixed platoon (driver with comfort
     criterion, CBTC brick wall, a bus with transmission stages; a car with an effort curve and
     regenerative braking) on a 2 % grade: on the line released 3 m apart at 12 m/s, so that
     followers brake at up to aE; on a dense ring from standstill, so that vehicles stand and
-    start one after the other, force- and power-limited. Every kernel
+    start one after the other, force- and power-limited; on a street with three grades, three
+    limits (a drop to 8 m/s) and two traffic lights, so that vehicles brake for the lower limit
+    and stop at red (the general update). Every kernel
     step equals the reference step from the same state to 1e-9 m and m/s, and the reference's
     works summed over the run equal the kernel's ledger to 1e-9 relative."""
-    n, dt, steps = 12, 0.5, 240
+    ring = case == "ring"
+    n, dt, steps = 12, 0.5, (360 if case == "street" else 240)
     cls = np.array([k % 3 for k in range(n)])
-    length, limit, grade = (200.0 if ring else 20_000.0), 16.0, 0.02
+    length = {"line": 20_000.0, "ring": 200.0, "street": STREET.length}[case]
+    route = STREET if case == "street" else tv.Route.simple(length, grade=0.02, speed_limit=16.0)
+    lights = LIGHTS if case == "street" else ()
     v0 = 0.0 if ring else 12.0
     sc = ms.Scenario(
-        route=tv.Route.simple(length, grade=grade, speed_limit=limit),
+        route=route,
+        lights=lights,
         ring=ring,
         classes=CLASSES,
         demand=ms.Demand(
@@ -99,9 +119,7 @@ def test_kernel_steps_like_the_numpy_reference(ring):
     works = dict.fromkeys(("traction", "motor", "roll", "air", "brake", "ebrake", "grav"), 0.0)
     braked = started = 0
     for k in range(steps):
-        out = driver_step(
-            xs[k], vs[k], CLASSES, cls, dt, limit, grade, ring_length=length if ring else None
-        )
+        out = driver_step(xs[k], vs[k], CLASSES, cls, dt, route, k * dt, lights, ring)
         np.testing.assert_allclose(out["x"], xs[k + 1], rtol=0, atol=1e-9, err_msg=f"step {k}")
         np.testing.assert_allclose(out["v"], vs[k + 1], rtol=0, atol=1e-9, err_msg=f"step {k}")
         for key in works:
@@ -112,6 +130,9 @@ def test_kernel_steps_like_the_numpy_reference(ring):
         assert started >= n - 1  # stood (brakes holding on the grade) and started
     else:
         assert braked > 0  # braking harder than the service deceleration
+    if case == "street":
+        assert started > 0  # stopped at a red light and started again
+        assert (res.queues["max_queue_veh"] > 0).any()
     veh = res.vehicles
     pairs = {
         "traction_energy_kwh": works["traction"],

@@ -1,5 +1,5 @@
-"""A small NumPy reference of one microsimulation step: laws 1 (driver) and 4 (CBTC) on a line
-without lights, stops or signals, with one speed limit and one grade.
+"""A small NumPy reference of one microsimulation step: laws 1 (driver) and 4 (CBTC) on an
+open line or a ring with grades, speed limits and traffic lights (no stops, no signals).
 
 Written from the definitions (docs/microsim.md, seed Eq. 2.6 and 2.7, the forces of §2.2 from
 :mod:`tractive.forces`), vectorised over vehicles with NumPy and independent of the numba kernel
@@ -45,7 +45,7 @@ def _class_arrays(classes: Sequence[Any], cls: np.ndarray) -> dict[str, np.ndarr
     return {k: np.array([r[k] for r in rows], dtype=float)[cls] for k in rows[0]}
 
 
-def _largest_speed(a: np.ndarray, b: np.ndarray, room: np.ndarray) -> np.ndarray:
+def _largest_speed(a: np.ndarray, b: np.ndarray | float, room: np.ndarray) -> np.ndarray:
     """Largest v >= 0 with v²/(2a) + b·v <= room (0 for room <= 0)."""
     r = np.maximum(room, 0.0)
     return (np.sqrt(b * b + 2.0 * r / a) - b) * a
@@ -57,22 +57,30 @@ def driver_step(
     classes: Sequence[Any],
     cls: np.ndarray,
     dt: float,
-    speed_limit: float,
-    grade: float = 0.0,
-    ring_length: float | None = None,
+    route: Any,
+    t: float = 0.0,
+    lights: Sequence[Any] = (),
+    ring: bool = False,
 ) -> dict[str, np.ndarray]:
-    """One synchronous step of vehicles at positions ``x`` (m, in line order: the leader of
-    vehicle i is i − 1; on a ring of length ``ring_length`` the leader of the first is the
-    last, one lap ahead) with speeds ``v`` (m/s); ``classes`` are the scenario's
-    :class:`~tractive.microsim.VehicleClass` objects and ``cls`` the class of each vehicle.
+    """One synchronous step, from time ``t``, of vehicles at positions ``x`` (m, in line order:
+    the leader of vehicle i is i − 1; on a ``ring`` the route's length is the circumference and
+    the leader of the first is the last, one lap ahead) with speeds ``v`` (m/s); ``classes``
+    are the scenario's :class:`~tractive.microsim.VehicleClass` objects, ``cls`` the class of
+    each vehicle, ``route`` a :class:`~tractive.route.Route` (grades and limits piecewise from
+    their positions) and ``lights`` :class:`~tractive.microsim.TrafficLight` objects.
 
-    Decision (from the state at the start of the step): the target speed is min(VL, limit),
-    lowered to the largest end-of-step speed v₂ that keeps Eq. 2.6 to a leader that brakes at
+    Decision (from the state at the start of the step), in this order: the target speed is
+    min(VL, limit here) and, on an open line, at most the speed from which the service
+    deceleration still reaches a lower next limit at its start one step later; it is lowered
+    to the largest end-of-step speed v₂ that keeps Eq. 2.6 to a leader that brakes at
     max(aF, aE) during the step (reaction time TE − dt: the update adds one step) and, when
-    the class has a comfort deceleration, Eq. 2.7 to a leader going on at constant speed; the
-    demanded acceleration (v₂ − v)/dt is limited to the comfort acceleration, and from below
-    to −aE (safe distance) or the service deceleration (comfort); when not even a standstill
-    at the end of the step keeps the gap, the vehicle stops in the distance that is left.
+    the class has a comfort deceleration, to the speed that keeps Eq. 2.7 to a leader going on
+    at constant speed; a red light ahead that the vehicle can still stop for at its service
+    deceleration lowers v₂ to the speed that stops 0.5 m before it. The demanded acceleration
+    (v₂ − v)/dt is limited to the comfort acceleration, and from below to −aE (safe distance,
+    light) or the service deceleration (comfort, limits); when not even a standstill at the
+    end of the step keeps the gap (or the light), the vehicle stops in the distance that is
+    left.
     Motion (constant forces over the step, position from the mean speed): rolling, air and
     grade resistance at the start speed; traction up to the force limit (and effort curve)
     and up to ηT·Pmax at the step's mean speed; brakes up to ME·aE plus the resistances, a
@@ -87,6 +95,14 @@ def driver_step(
     cls = np.asarray(cls)
     n = x.size
     p = _class_arrays(classes, cls)
+    length = float(route.length)
+    ring_length = length if ring else None
+    s_loc = np.mod(x, length) if ring else x
+    # the grade and the limit of the segment each vehicle is in, and the next limit
+    gi = np.clip(np.searchsorted(route.grade_positions, s_loc, side="right") - 1, 0, None)
+    grade = np.asarray(route.grades, dtype=float)[gi]
+    li = np.clip(np.searchsorted(route.limit_positions, s_loc, side="right") - 1, 0, None)
+    limits = np.asarray(route.speed_limits, dtype=float)
     # ---- the leader: gap and speed (the front vehicle of an open line has none)
     xl = np.empty(n)
     xl[1:] = x[:-1]
@@ -112,8 +128,15 @@ def driver_step(
     room = gap + lead_run - 0.5 * v * dt - p["gap0"]  # the follower moves (v + v₂)/2·dt
     b_safe = np.maximum(p["te"] - dt, 0.0) + 0.5 * dt
     v_safe = _largest_speed(p["ae"], b_safe, room)
-    target = np.minimum(float(speed_limit), p["vl"])
+    target = np.minimum(limits[li], p["vl"])
     lower = -p["dec"]
+    if not ring:
+        nxt = li + 1
+        has_next = nxt < limits.size
+        vj = np.minimum(limits[np.minimum(nxt, limits.size - 1)], p["vl"])
+        dj = np.asarray(route.limit_positions, dtype=float)[np.minimum(nxt, limits.size - 1)] - x
+        reach = np.sqrt(vj * vj + 2.0 * p["dec"] * np.maximum(dj - v * dt, 0.0))
+        target = np.where(has_next & (vj < v), np.minimum(target, reach), target)
     blocked = has_leader & (room <= 0.0)  # not even a standstill after a full step is safe
     by_safe = has_leader & (v_safe < target) | blocked
     target = np.where(by_safe, v_safe, target)
@@ -126,10 +149,27 @@ def driver_step(
     by_comf = v_comf < target
     target = np.where(by_comf, v_comf, target)
     lower = np.where(by_comf, -p["dec"], lower)
-    a_cmd = np.clip((target - v) / dt, lower, p["acc"])
     # no full step fits at any speed: stop within the distance left (not harder than aE)
     left = np.maximum(room + 0.5 * v * dt, 1e-12)
-    a_cmd = np.where(blocked, np.maximum(np.minimum(a_cmd, -v * v / (2 * left)), -p["ae"]), a_cmd)
+    a_cap = np.where(blocked, -v * v / (2 * left), np.inf)
+    # red lights ahead that the vehicle can still stop for comfortably
+    for lt in lights:
+        red = (t - lt.offset) % (lt.red + lt.green) < lt.red
+        if not red:
+            continue
+        d = np.mod(lt.position - s_loc, length) if ring else lt.position - x
+        heed = (d > 0.0) & (v * v <= 2.0 * p["dec"] * d)
+        room_l = d - 0.5 * v * dt - 0.5  # stop 0.5 m before the line
+        stop_now = heed & (room_l <= 0.0)
+        a_cap = np.where(
+            stop_now, np.minimum(a_cap, -v * v / (2 * np.maximum(d - 0.5, 1e-12))), a_cap
+        )
+        v_light = _largest_speed(p["dec"], 0.5 * dt, room_l)
+        by_light = stop_now | (heed & (v_light < target))
+        target = np.where(stop_now, 0.0, np.where(by_light, v_light, target))
+        lower = np.where(by_light, -p["ae"], lower)
+    a_cmd = np.clip((target - v) / dt, lower, p["acc"])
+    a_cmd = np.where(a_cap < a_cmd, np.maximum(a_cap, -p["ae"]), a_cmd)
     # ---- forces at the start speed (core force model, seed §2.2)
     froll = np.zeros(n)
     fair = np.zeros(n)
@@ -141,10 +181,14 @@ def driver_step(
         m = cls == k
         veh = c.vehicle
         froll[m] = F.rolling_resistance(
-            v[m], veh.total_mass, veh.rolling_coefficient, veh.rolling_coefficient_quadratic, grade
+            v[m],
+            veh.total_mass,
+            veh.rolling_coefficient,
+            veh.rolling_coefficient_quadratic,
+            grade[m],
         )
         fair[m] = F.air_drag(v[m], veh.drag_coefficient, veh.frontal_area, veh.air_density)
-        fgrav[m] = F.gravity_force(veh.total_mass, grade)
+        fgrav[m] = F.gravity_force(veh.total_mass, grade[m])
         eta[m] = F.transmission_efficiency(veh, v[m])
         cv, cf = veh.curve_arrays()
         if cv.size:
