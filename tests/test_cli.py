@@ -52,8 +52,11 @@ def test_presets_json():
 
 def test_vmax_with_units():
     a = as_json("vmax", "--vehicle", "tram", "--grade", "5%")
-    b = as_json("vmax", "--vehicle", "tram", "--grade", "0.05")
+    b = as_json("vmax", "--vehicle", "tram", "--grade", "5")  # a bare number is in [%]
+    c = as_json("vmax", "--vehicle", "tram", "--grade", "50 ‰")
     assert a["equilibrium_speed_mps"] == pytest.approx(b["equilibrium_speed_mps"])
+    assert a["equilibrium_speed_mps"] == pytest.approx(c["equilibrium_speed_mps"])
+    assert a["grade_percent"] == pytest.approx(5.0)
     capped = as_json("vmax", "--vehicle", "tram", "--grade", "0%", "--cap")
     assert capped["equilibrium_speed_kmh"] <= capped["line_speed_kmh"] + 1e-9
     assert "v_max" in run("vmax", "--vehicle", "tram", "--grade", "5%").stdout
@@ -121,7 +124,7 @@ def test_bad_vehicle_file_names_field(tmp_path):
     vfile.write_text('empty_mass = "-12 t"\nmax_power = "250 kW"\nline_speed = "60 km/h"\n')
     res = run("run", "--vehicle", str(vfile), "--route", "demo-urban")
     assert res.exit_code == 2
-    assert "v.toml: empty_mass: Input should be greater than 0 kg" in res.stderr
+    assert "v.toml: empty_mass: must be > 0 t (got -12 t)" in res.stderr
 
 
 def test_malformed_route_file(tmp_path):

@@ -130,4 +130,4 @@ def test_arrivals_command(tmp_path):
         (tmp_path / f).stat().st_size > 5000 for f in ("headway_pdf.png", "arrivals_pmf.png")
     )
     res = runner.invoke(app, ["arrivals", "--flow", "0/h"])
-    assert res.exit_code == 2 and "flow" in res.stderr
+    assert res.exit_code == 2 and "arrival_rate" in res.stderr and "veh/h" in res.stderr

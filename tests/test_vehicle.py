@@ -35,10 +35,10 @@ def test_default_force_limit_is_adhesion():
 @pytest.mark.parametrize(
     ("kw", "field", "text"),
     [
-        ({"empty_mass": -5}, "empty_mass", "greater than 0 kg"),
-        ({"transmission_efficiency": 1.2}, "transmission_efficiency", "less than or equal to 1"),
-        ({"rolling_coefficient": -0.1}, "rolling_coefficient", "greater than or equal to 0"),
-        ({"aggressiveness": 2}, "aggressiveness", "less than or equal to 1"),
+        ({"empty_mass": -5}, "empty_mass", "must be > 0 kg (got -5 kg)"),
+        ({"transmission_efficiency": 1.2}, "transmission_efficiency", "must be <= 1 (got 1.2)"),
+        ({"rolling_coefficient": -0.1}, "rolling_coefficient", "must be >= 0 (got -0.1)"),
+        ({"aggressiveness": 2}, "aggressiveness", "must be <= 1 (got 2)"),
         ({"empty_mass": "12 m"}, "empty_mass", "wrong dimension"),
         ({"passengers": 50, "capacity_passengers": 40}, "passengers", "capacity_passengers"),
         ({"service_deceleration": 4, "emergency_deceleration": 3}, "emergency_deceleration", ">="),

@@ -15,15 +15,25 @@ from rich.markup import escape
 from rich.table import Table
 
 from tractive.cli_common import (
+    EXIT_STATUS,
     JsonOpt,
+    _state,
+    _warnings,
     app,
+    check_out_dir,
+    check_out_file,
+    confirm_size,
     console,
     emit_json,
     fmt,
     frame_table,
     handle_errors,
+    memory_bytes,
+    qty,
+    qty_list,
+    report_error,
 )
-from tractive.units import parse_list, parse_quantity
+from tractive.errors import ParameterError
 
 SUMMARY_LABELS = [
     ("status", "status", ""),
@@ -89,7 +99,32 @@ def _phase_table(trip: Any) -> Table:
     return table
 
 
-def _report_trip(trip: Any, out: Path | None, as_json: bool, stem: str) -> None:
+TRIP_COLUMNS = 30  # columns of Trip.to_pandas() (for the size estimate of a run)
+BYTES_PER_STEP_MEMORY = 8 * (17 * 3 + TRIP_COLUMNS)  # records, their copies and the table
+BYTES_PER_STEP_FILES = 8 * TRIP_COLUMNS * 2.5  # CSV (about 12 characters a cell) and Parquet
+
+OutOpt = Annotated[
+    Path | None,
+    typer.Option(help="Directory for the time series (CSV, Parquet), summary and PNG plots."),
+]
+YesOpt = Annotated[
+    bool,
+    typer.Option(
+        "--yes", help="Go on when the run needs more than half the memory or writes over 1 GB."
+    ),
+]
+DtOpt = Annotated[str, typer.Option(help="Time step [s], in [0.0001, 10] s.")]
+
+
+def _check_run_size(steps: float, out: Path | None, yes: bool) -> None:
+    """Refuse (without --yes) a run whose records need more than half the memory, or whose
+    files would exceed 1 GB; both are estimated before the run."""
+    confirm_size(steps * BYTES_PER_STEP_MEMORY, "the run", yes, 0.5 * memory_bytes())
+    if out is not None:
+        confirm_size(steps * BYTES_PER_STEP_FILES, f"the files in {out}", yes)
+
+
+def _report_trip(trip: Any, out: Path | None, as_json: bool, stem: str, allow_miss: bool) -> None:
     written: list[str] = []
     if out is not None:
         written = trip.write(str(out), stem)
@@ -98,6 +133,7 @@ def _report_trip(trip: Any, out: Path | None, as_json: bool, stem: str) -> None:
             fn(str(p))
             written.append(str(p))
     summary = trip.summary()
+    status = str(summary.get("status", "ok"))
     if as_json:
         emit_json(
             {
@@ -106,27 +142,45 @@ def _report_trip(trip: Any, out: Path | None, as_json: bool, stem: str) -> None:
                 "files": written,
             }
         )
-        return
-    console.print(_summary_table(summary, f"{trip.vehicle.name} — {summary['route']}"))
-    console.print(_phase_table(trip))
-    for w in written:
-        console.print(f"wrote {w}")
+    else:
+        console.print(_summary_table(summary, f"{trip.vehicle.name} — {summary['route']}"))
+        console.print(_phase_table(trip))
+        for w in written:
+            console.print(f"wrote {w}")
+    if status != "ok":
+        typer.echo(f"status: {status}: {_status_line(summary)}", err=True)
+        if not (allow_miss and status == "trace-missed"):
+            raise typer.Exit(EXIT_STATUS)
+
+
+def _status_line(summary: dict[str, Any]) -> str:
+    """One line that says why a run's status is not ok."""
+    if summary.get("status") == "trace-missed":
+        return (
+            f"missed {summary.get('trace_missed_samples', '?')} samples, largest speed deficit "
+            f"{fmt(float(summary.get('max_speed_deficit_kmh', float('nan'))))} km/h, "
+            f"{fmt(float(summary.get('distance_short_m', float('nan'))))} m short "
+            "(exit code 3; --allow-trace-miss accepts it)"
+        )
+    return "the run did not end as planned (exit code 3)"
 
 
 @app.command()
 @handle_errors
 def demo(
-    out: Annotated[
-        Path | None, typer.Option(help="Directory for time series (CSV, Parquet) and PNG plots.")
-    ] = None,
-    dt: Annotated[str, typer.Option(help="Time step, e.g. 0.1 or '100 ms'.")] = "0.1 s",
+    out: OutOpt = None,
+    dt: DtOpt = "0.1 s",
+    yes: YesOpt = False,
     as_json: JsonOpt = False,
 ) -> None:
     """Electric 12 m bus on the built-in urban line (9 stops, ±6 %, 30/50 km/h)."""
-    from tractive.trip import simulate
+    from tractive.trip import estimate_steps, simulate
 
-    trip = simulate("electric-bus", "demo-urban", dt=parse_quantity(dt, "s", "dt"))
-    _report_trip(trip, out, as_json, "demo")
+    check_out_dir(out)
+    step = qty(dt, "s", "s", "dt")
+    _check_run_size(estimate_steps("electric-bus", "demo-urban", step), out, yes)
+    trip = simulate("electric-bus", "demo-urban", dt=step)
+    _report_trip(trip, out, as_json, "demo", False)
 
 
 @app.command()
@@ -138,7 +192,6 @@ def presets(
     """List the built-in vehicles, routes, drive cycles and energy chains."""
     from tractive.cycles import cycle_names, cycle_preset
     from tractive.energy import chain_names, energy_chain
-    from tractive.errors import ParameterError
     from tractive.route import route_names, route_preset
     from tractive.vehicle import preset, preset_names
 
@@ -193,7 +246,9 @@ def presets(
 @handle_errors
 def vmax(
     vehicle: Annotated[str, typer.Option(help="Preset name or TOML file.")] = "urban-bus",
-    grade: Annotated[str, typer.Option(help="Grade, e.g. 5% or 0.05.")] = "0%",
+    grade: Annotated[str, typer.Option(help="Grade [%], e.g. 5 or 5% or 0.05 (fraction).")] = (
+        "0 %"
+    ),
     cap: Annotated[bool, typer.Option(help="Cap at the vehicle's line speed VL.")] = False,
     as_json: JsonOpt = False,
 ) -> None:
@@ -202,17 +257,17 @@ def vmax(
     from tractive.vehicle import load_vehicle
 
     veh = load_vehicle(vehicle)
-    g = parse_quantity(grade, "dimensionless", "grade")
+    g = qty(grade, "percent", "dimensionless", "grade")
     v = float(equilibrium_speed(veh, g, cap_at_line_speed=cap))
     steepest = max_grade(veh)
     result = {
         "vehicle": veh.name,
-        "grade": g,
+        "grade_percent": g * 100,
         "equilibrium_speed_mps": v,
         "equilibrium_speed_kmh": v * 3.6,
         "line_speed_kmh": veh.line_speed * 3.6,
         "capped": cap,
-        "max_grade": steepest,
+        "max_grade_percent": steepest * 100,
     }
     if as_json:
         emit_json(result)
@@ -228,9 +283,9 @@ def vmax(
 @handle_errors
 def forces(
     vehicle: Annotated[str, typer.Option(help="Preset name or TOML file.")] = "urban-bus",
-    grades: Annotated[str, typer.Option(help="Comma-separated grades, e.g. 0,5%,10%,18%.")] = (
-        "0,5%,10%,18%"
-    ),
+    grades: Annotated[
+        str, typer.Option(help="Comma-separated grades [%], e.g. 0,5,10,18 (at most 20).")
+    ] = ("0,5%,10%,18%"),
     plot: Annotated[Path | None, typer.Option(help="Write the force diagram PNG here.")] = None,
     as_json: JsonOpt = False,
 ) -> None:
@@ -238,8 +293,9 @@ def forces(
     from tractive.forces import force_diagram
     from tractive.vehicle import load_vehicle
 
+    check_out_file(plot, "plot", (".png",))
     veh = load_vehicle(vehicle)
-    gl = parse_list(grades, "dimensionless", "grades")
+    gl = qty_list(grades, "percent", "dimensionless", "grades", max_items=20)
     fd = force_diagram(veh, gl)
     if plot is not None:
         fd.plot(str(plot))
@@ -273,64 +329,142 @@ def forces(
 def run(
     vehicle: Annotated[str, typer.Option(help="Preset name or TOML file.")],
     route: Annotated[str, typer.Option(help="Preset name, TOML or CSV file.")],
-    dt: Annotated[str, typer.Option(help="Time step, e.g. 0.1 or '100 ms'.")] = "0.1 s",
+    dt: DtOpt = "0.1 s",
     scheme: Annotated[str, typer.Option(help="exact (balance closes) or euler (seed).")] = "exact",
     coast: Annotated[
-        str, typer.Option(help="Coast when the next stop is closer than this, e.g. '300 m'.")
+        str, typer.Option(help="Coast when the next stop is closer than this [m], e.g. 300.")
     ] = "0 m",
-    passengers: Annotated[int | None, typer.Option(help="Override the occupancy.")] = None,
-    out: Annotated[Path | None, typer.Option(help="Directory for time series and plots.")] = None,
+    passengers: Annotated[
+        int | None, typer.Option(help="Override the occupancy (0 to 100,000).")
+    ] = None,
+    out: OutOpt = None,
+    yes: YesOpt = False,
     as_json: JsonOpt = False,
 ) -> None:
-    """Simulate a vehicle on a route: profile, running time, energies (seed §2.3–2.4)."""
-    from tractive.errors import ParameterError
-    from tractive.trip import simulate
+    """Simulate a vehicle on a route: profile, running time, energies (seed §2.3–2.4).
+
+    Exit code 3 when the trip does not end as planned (e.g. status stalled)."""
+    from tractive.route import load_route
+    from tractive.trip import estimate_steps, simulate
     from tractive.vehicle import load_vehicle
 
+    check_out_dir(out)
+    if scheme not in ("exact", "euler"):
+        raise ParameterError("scheme", f"must be exact or euler (got {scheme!r})")
+    step = qty(dt, "s", "s", "dt")
+    coast_m = qty(coast, "m", "m", "coast")
     veh = load_vehicle(vehicle)
     if passengers is not None:
         veh = veh.with_passengers(passengers)
-    if scheme not in ("exact", "euler"):
-        raise ParameterError("scheme", f"must be exact or euler (got {scheme!r})")
+    rt = load_route(route)
+    _check_run_size(estimate_steps(veh, rt, step), out, yes)
     trip = simulate(
         veh,
-        route,
-        dt=parse_quantity(dt, "s", "dt"),
+        rt,
+        dt=step,
         scheme=scheme,  # type: ignore[arg-type]
-        coast_distance=parse_quantity(coast, "m", "coast"),
+        coast_distance=coast_m,
     )
-    _report_trip(trip, out, as_json, "trip")
+    _report_trip(trip, out, as_json, "trip", False)
 
 
 @app.command()
 @handle_errors
 def cycle(
     vehicle: Annotated[str, typer.Option(help="Preset name or TOML file.")] = "car",
-    cycle: Annotated[str, typer.Option("--cycle", help="udds, hwfet, us06 or a CSV file.")] = (
-        "udds"
-    ),
-    dt: Annotated[str, typer.Option(help="Time step, e.g. 1 or '0.1 s'.")] = "1 s",
-    out: Annotated[Path | None, typer.Option(help="Directory for time series and plots.")] = None,
+    cycle: Annotated[
+        str, typer.Option("--cycle", help="udds, hwfet, us06, wltc or a CSV file.")
+    ] = "udds",
+    dt: Annotated[str, typer.Option(help="Time step [s], in [0.0001, 10] s.")] = "1 s",
+    allow_trace_miss: Annotated[
+        bool,
+        typer.Option(
+            "--allow-trace-miss", help="Exit 0 even when the vehicle cannot follow the trace."
+        ),
+    ] = False,
+    out: OutOpt = None,
+    yes: YesOpt = False,
     as_json: JsonOpt = False,
 ) -> None:
-    """Follow a drive cycle v(t): forces, energies, samples the vehicle cannot follow."""
+    """Follow a drive cycle v(t): forces, energies, samples the vehicle cannot follow.
+
+    When the vehicle cannot follow the trace the status is trace-missed: one line says how many
+    samples it missed, the largest speed deficit and the distance short; exit code 3 unless
+    --allow-trace-miss."""
+    from tractive.cycles import load_cycle
     from tractive.trip import follow_cycle
 
-    trip = follow_cycle(vehicle, cycle, dt=parse_quantity(dt, "s", "dt"))
-    _report_trip(trip, out, as_json, "cycle")
+    check_out_dir(out)
+    step = qty(dt, "s", "s", "dt")
+    cyc = load_cycle(cycle)
+    _check_run_size(cyc.duration / max(step, 1e-9), out, yes)
+    trip = follow_cycle(vehicle, cyc, dt=step)
+    _report_trip(trip, out, as_json, "cycle", allow_trace_miss)
 
 
 import tractive.cli_capacity  # noqa: E402  (registers the capacity commands)
 import tractive.cli_microsim  # noqa: E402, F401  (registers the sim command)
 
 
+@app.callback()
+def _root(
+    debug: Annotated[
+        bool, typer.Option("--debug", help="Show the full traceback of an internal error.")
+    ] = False,
+) -> None:
+    """Global options (before the command)."""
+
+
+def _show_warning(message: Any, category: Any, *args: Any, **kwargs: Any) -> None:
+    text = " ".join(str(message).split())
+    if text not in _warnings:
+        _warnings.append(text)
+        typer.echo(f"warning: {text}", err=True)
+
+
 def main(argv: list[str] | None = None) -> None:
-    """Console entry point."""
+    """Console entry point: runs a command and turns every failure into one line and an exit
+    code (see ``tractive --help``); ``--debug`` anywhere shows the traceback of a bug."""
+    import warnings
+
+    from typer._click.exceptions import ClickException, NoArgsIsHelpError
+
+    args = list(sys.argv[1:] if argv is None else argv)
+    _state["debug"] = "--debug" in args
+    _state["json"] = "--json" in args
+    args = [a for a in args if a != "--debug"]
+    _warnings.clear()
+    warnings.showwarning = _show_warning
+    warnings.simplefilter("default")
     try:
-        app(args=argv, prog_name="tractive")
-    except SystemExit as exc:
-        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
-        sys.exit(code)
+        code = app(args=args, prog_name="tractive", standalone_mode=False)
+    except typer.Exit as exc:
+        code = exc.exit_code
+    except NoArgsIsHelpError as exc:
+        typer.echo(exc.format_message())
+        code = 0
+    except ClickException as exc:
+        msg = " ".join(exc.format_message().split())
+        param = getattr(exc, "param", None)
+        report_error(getattr(param, "name", None), msg, "usage")
+        code = 2
+    except typer.Abort:
+        typer.echo("error: interrupted", err=True)
+        code = 130
+    except KeyboardInterrupt:
+        typer.echo("error: interrupted", err=True)
+        code = 130
+    except Exception as exc:
+        if _state["debug"]:
+            raise
+        text = " ".join(str(exc).split()) or "(no message)"
+        report_error(
+            None,
+            f"internal error: {type(exc).__name__}: {text} — rerun with --debug for the traceback",
+            "internal",
+        )
+        code = 1
+    sys.exit(code if isinstance(code, int) else 0)
 
 
 if __name__ == "__main__":  # pragma: no cover

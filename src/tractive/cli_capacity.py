@@ -14,15 +14,26 @@ import typer
 from tractive.cli_common import (
     JsonOpt,
     app,
+    check_out_dir,
+    check_out_file,
     console,
+    count,
     emit_json,
     frame_table,
     handle_errors,
+    qty,
+    qty_list,
     quantity_or_inf,
     rows_table,
 )
 from tractive.errors import ParameterError
-from tractive.units import parse_quantity
+
+MAX_COUNT = 10_000
+"""Largest n of the arrivals table (P(n) of a larger n is below any printable number for flows a
+road or stop carries in the intervals one counts)."""
+MAX_MC = 100_000_000
+"""Most red periods of a Monte Carlo estimate (about 10 s on this machine; enough for a
+probability of 1e-6 within about 10 %)."""
 
 capacity_app = typer.Typer(
     help="Line capacity: minimum spacing, Greenshields, bike lanes, rail signalling, signals.",
@@ -53,16 +64,18 @@ def _report(
 @capacity_app.command("spacing")
 @handle_errors
 def spacing_cmd(
-    reaction_time: Annotated[str, typer.Option(help="System delay / reaction time TE.")] = "0.5 s",
-    emergency: Annotated[str, typer.Option(help="Follower's emergency deceleration aE.")] = (
-        "3 m/s^2"
-    ),
+    reaction_time: Annotated[
+        str, typer.Option(help="System delay / reaction time TE [s].")
+    ] = "0.5 s",
+    emergency: Annotated[
+        str, typer.Option(help="Follower's emergency deceleration aE [m/s²].")
+    ] = "3 m/s^2",
     failure: Annotated[
-        str, typer.Option(help="Leader's failure deceleration aF ('inf' = brick wall).")
+        str, typer.Option(help="Leader's failure deceleration aF [m/s²] ('inf' = brick wall).")
     ] = "5 m/s^2",
-    length: Annotated[str, typer.Option(help="Vehicle length L.")] = "3 m",
+    length: Annotated[str, typer.Option(help="Vehicle length L [m].")] = "3 m",
     line_speed: Annotated[
-        str | None, typer.Option(help="Line speed VL (needed when aF <= aE).")
+        str | None, typer.Option(help="Line speed VL [km/h] (needed when aF <= aE).")
     ] = None,
     plot: PlotOpt = None,
     as_json: JsonOpt = False,
@@ -74,11 +87,12 @@ def spacing_cmd(
         numeric_capacity,
     )
 
-    te = parse_quantity(reaction_time, "s", "reaction_time")
-    ae = parse_quantity(emergency, "m/s**2", "emergency")
-    af = quantity_or_inf(failure, "m/s**2", "failure")
-    lv = parse_quantity(length, "m", "length")
-    vl = parse_quantity(line_speed, "m/s", "line_speed") if line_speed else None
+    check_out_file(plot, "plot", (".png",))
+    te = qty(reaction_time, "s", "s", "reaction_time")
+    ae = qty(emergency, "m/s**2", "m/s**2", "emergency_deceleration")
+    af = quantity_or_inf(failure, "m/s**2", "m/s**2", "failure_deceleration")
+    lv = qty(length, "m", "m", "vehicle_length")
+    vl = qty(line_speed, "km/h", "m/s", "line_speed") if line_speed else None
     cap = min_spacing_capacity(te, ae, af, lv, vl)
     upper = vl if vl is not None else max(3.0 * cap.critical_speed, 1.0)
     num = numeric_capacity(lambda v: min_spacing_flow(v, te, ae, af, lv), upper)
@@ -113,10 +127,13 @@ def spacing_cmd(
 @capacity_app.command("greenshields")
 @handle_errors
 def greenshields_cmd(
-    free_speed: Annotated[str, typer.Option(help="Free-flow speed VF.")] = "90 km/h",
-    jam_density: Annotated[str, typer.Option(help="Jam density ρJ, e.g. 100/km.")] = "100/km",
+    free_speed: Annotated[str, typer.Option(help="Free-flow speed VF [km/h].")] = "90 km/h",
+    jam_density: Annotated[
+        str, typer.Option(help="Jam density ρJ [veh/km], e.g. 100.")
+    ] = "100 veh/km",
     wave_speed: Annotated[
-        str | None, typer.Option(help="Backward wave speed w: also the triangular diagram.")
+        str | None,
+        typer.Option(help="Backward wave speed w [km/h]: also the triangular diagram."),
     ] = None,
     plot: PlotOpt = None,
     as_json: JsonOpt = False,
@@ -124,8 +141,9 @@ def greenshields_cmd(
     """Greenshields capacity Q = VF·ρJ/4 at v_crit = VF/2 (seed §2.5.4, Fig. 2.17)."""
     from tractive.flow import greenshields_capacity, triangular_capacity
 
-    vf = parse_quantity(free_speed, "m/s", "free_speed")
-    rj = parse_quantity(jam_density, "1/m", "jam_density")
+    check_out_file(plot, "plot", (".png",))
+    vf = qty(free_speed, "km/h", "m/s", "free_speed")
+    rj = qty(jam_density, "1/km", "1/m", "jam_density")
     cap = greenshields_capacity(vf, rj)
     result: dict[str, Any] = {
         "free_speed_kmh": vf * 3.6,
@@ -140,7 +158,7 @@ def greenshields_cmd(
         ("critical density", cap.critical_density_per_km, "veh/km"),
     ]
     if wave_speed is not None:
-        w = parse_quantity(wave_speed, "m/s", "wave_speed")
+        w = qty(wave_speed, "km/h", "m/s", "wave_speed")
         tri = triangular_capacity(vf, rj, w)
         result["triangular_capacity_veh_per_h"] = tri.capacity_per_hour
         result["triangular_critical_density_veh_per_km"] = tri.critical_density_per_km
@@ -163,16 +181,17 @@ def greenshields_cmd(
 @capacity_app.command("bike")
 @handle_errors
 def bike_cmd(
-    width: Annotated[str, typer.Option(help="Bike lane width.")] = "3.5 m",
-    free_speed: Annotated[str, typer.Option(help="Free speed VF.")] = "12 mph",
+    width: Annotated[str, typer.Option(help="Bike lane width [m].")] = "3.5 m",
+    free_speed: Annotated[str, typer.Option(help="Free speed VF [km/h].")] = "12 mph",
     plot: PlotOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
     """Bike-lane capacity with the Greenshields model (seed §2.5.4, Fig. 2.19)."""
     from tractive.flow import bike_lane_capacity, bike_lane_jam_density
 
-    w = parse_quantity(width, "m", "width")
-    vf = parse_quantity(free_speed, "m/s", "free_speed")
+    check_out_file(plot, "plot", (".png",))
+    w = qty(width, "m", "m", "width")
+    vf = qty(free_speed, "km/h", "m/s", "free_speed")
     cap = bike_lane_capacity(width=w, free_speed=vf)
     rj = float(bike_lane_jam_density(w))
     if plot is not None:
@@ -199,19 +218,21 @@ def bike_cmd(
 @capacity_app.command("rail")
 @handle_errors
 def rail_cmd(
-    line_speed: Annotated[str, typer.Option(help="Line speed vmax.")] = "80 km/h",
-    deceleration: Annotated[str, typer.Option(help="Emergency deceleration aE.")] = "1.4 m/s^2",
-    train_length: Annotated[str, typer.Option(help="Train length LT.")] = "120 m",
+    line_speed: Annotated[str, typer.Option(help="Line speed vmax [km/h].")] = "80 km/h",
+    deceleration: Annotated[
+        str, typer.Option(help="Emergency deceleration aE [m/s²].")
+    ] = "1.4 m/s^2",
+    train_length: Annotated[str, typer.Option(help="Train length LT [m].")] = "120 m",
     signalling: Annotated[str, typer.Option(help="fixed-block or moving-block.")] = "fixed-block",
-    aspects: Annotated[int, typer.Option(help="Signal aspects (fixed block), >= 3.")] = 3,
-    sighting_margin: Annotated[str, typer.Option(help="Sighting margin LE.")] = "150 m",
-    system_delay: Annotated[str, typer.Option(help="CBTC system delay.")] = "2 s",
-    margin: Annotated[str, typer.Option(help="CBTC safety margin.")] = "50 m",
-    dwell: Annotated[str, typer.Option(help="Station dwell time (0: open line).")] = "0 s",
-    acceleration: Annotated[str, typer.Option(help="Acceleration leaving a station.")] = (
-        "1.0 m/s^2"
-    ),
-    train_capacity: Annotated[int, typer.Option(help="Passengers per train.")] = 0,
+    aspects: Annotated[int, typer.Option(help="Signal aspects (fixed block), 3 to 10.")] = 3,
+    sighting_margin: Annotated[str, typer.Option(help="Sighting margin LE [m].")] = "150 m",
+    system_delay: Annotated[str, typer.Option(help="CBTC system delay [s].")] = "2 s",
+    margin: Annotated[str, typer.Option(help="CBTC safety margin [m].")] = "50 m",
+    dwell: Annotated[str, typer.Option(help="Station dwell time [s] (0: open line).")] = "0 s",
+    acceleration: Annotated[
+        str, typer.Option(help="Acceleration leaving a station [m/s²].")
+    ] = "1.0 m/s^2",
+    train_capacity: Annotated[int, typer.Option(help="Passengers per train (0 to 100,000).")] = 0,
     plot: PlotOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
@@ -224,12 +245,13 @@ def rail_cmd(
         rail_line_capacity,
     )
 
-    vmax = parse_quantity(line_speed, "m/s", "line_speed")
-    ae = parse_quantity(deceleration, "m/s**2", "deceleration")
-    lt = parse_quantity(train_length, "m", "train_length")
-    le = parse_quantity(sighting_margin, "m", "sighting_margin")
-    if train_capacity < 0:
-        raise ParameterError("train_capacity", f"must be >= 0 (got {train_capacity})")
+    check_out_file(plot, "plot", (".png",))
+    vmax = qty(line_speed, "km/h", "m/s", "line_speed")
+    ae = qty(deceleration, "m/s**2", "m/s**2", "emergency_deceleration")
+    lt = qty(train_length, "m", "m", "train_length")
+    le = qty(sighting_margin, "m", "m", "sighting_margin")
+    count(train_capacity, "train_capacity", 0, 100_000)
+    count(aspects, "aspects", 2, 10)
     rc = rail_line_capacity(
         vmax,
         ae,
@@ -237,10 +259,10 @@ def rail_cmd(
         signalling=signalling,
         aspects=aspects,
         sighting_margin=le,
-        system_delay=parse_quantity(system_delay, "s", "system_delay"),
-        safety_margin=parse_quantity(margin, "m", "margin"),
-        dwell_time=parse_quantity(dwell, "s", "dwell"),
-        acceleration=parse_quantity(acceleration, "m/s**2", "acceleration"),
+        system_delay=qty(system_delay, "s", "s", "system_delay"),
+        safety_margin=qty(margin, "m", "m", "margin"),
+        dwell_time=qty(dwell, "s", "s", "dwell"),
+        acceleration=qty(acceleration, "m/s**2", "m/s**2", "acceleration"),
         train_capacity=train_capacity,
     )
     opt = fixed_block_optimum(ae, lt, le, aspects)
@@ -252,8 +274,8 @@ def rail_cmd(
             lt,
             le,
             max_speed=max(2 * opt.critical_speed, vmax * 1.2),
-            system_delay=parse_quantity(system_delay, "s", "system_delay"),
-            safety_margin=parse_quantity(margin, "m", "margin"),
+            system_delay=qty(system_delay, "s", "s", "system_delay"),
+            safety_margin=qty(margin, "m", "m", "margin"),
             path=str(plot),
         )
     lb = float(block_length(vmax, ae, aspects))
@@ -289,18 +311,21 @@ def rail_cmd(
 @capacity_app.command("signal")
 @handle_errors
 def signal_cmd(
-    saturation: Annotated[str, typer.Option(help="Saturation flow per lane s.")] = "1800/h",
-    green: Annotated[str, typer.Option(help="Effective green g.")] = "30 s",
-    cycle: Annotated[str, typer.Option(help="Cycle length C.")] = "90 s",
-    lanes: Annotated[int, typer.Option(help="Lanes of the approach.")] = 1,
+    saturation: Annotated[
+        str, typer.Option(help="Saturation flow per lane s [veh/h].")
+    ] = "1800 veh/h",
+    green: Annotated[str, typer.Option(help="Effective green g [s].")] = "30 s",
+    cycle: Annotated[str, typer.Option(help="Cycle length C [s].")] = "90 s",
+    lanes: Annotated[int, typer.Option(help="Lanes of the approach (1 to 20).")] = 1,
     as_json: JsonOpt = False,
 ) -> None:
     """Signalised approach capacity c = N·s·g/C (HCM), with the seed's quoted HCM numbers."""
     from tractive.flow import signal_capacity, urban_reference_capacities
 
-    s = parse_quantity(saturation, "1/s", "saturation")
-    g = parse_quantity(green, "s", "green")
-    c = parse_quantity(cycle, "s", "cycle")
+    s = qty(saturation, "1/h", "1/s", "saturation_flow")
+    g = qty(green, "s", "s", "effective_green")
+    c = qty(cycle, "s", "s", "cycle_length")
+    count(lanes, "lanes", 1, 20)
     cap = float(signal_capacity(s, g, c, lanes)) * 3600
     ref = urban_reference_capacities()
     refs = ref[["description", "capacity_vphpd"]].to_dict(orient="records")
@@ -322,9 +347,13 @@ def signal_cmd(
 @app.command("los")
 @handle_errors
 def los_cmd(
-    density: Annotated[str | None, typer.Option(help="Density, e.g. 15/km (highways).")] = None,
-    speed: Annotated[str | None, typer.Option(help="Average travel speed (urban).")] = None,
-    free_speed: Annotated[str | None, typer.Option(help="Free-flow speed VF (urban).")] = None,
+    density: Annotated[
+        str | None, typer.Option(help="Density [veh/km], e.g. 15 (highways).")
+    ] = None,
+    speed: Annotated[str | None, typer.Option(help="Average travel speed [km/h] (urban).")] = None,
+    free_speed: Annotated[
+        str | None, typer.Option(help="Free-flow speed VF [km/h] (urban).")
+    ] = None,
     as_json: JsonOpt = False,
 ) -> None:
     """HCM 2000 level of service: by density (Tab. 2.5) or by share of VF (Tab. 2.6)."""
@@ -339,7 +368,7 @@ def los_cmd(
     result: dict[str, Any] = {}
     rows: list[tuple[str, Any, str]] = []
     if density is not None:
-        rho = parse_quantity(density, "1/m", "density")
+        rho = qty(density, "1/km", "1/m", "density")
         los = str(los_from_density(rho))
         lo, hi = density_range(los)
         result.update(
@@ -353,8 +382,8 @@ def los_cmd(
     if speed is not None or free_speed is not None:
         if speed is None or free_speed is None:
             raise ParameterError("free_speed", "give both --speed and --free-speed")
-        v = parse_quantity(speed, "m/s", "speed")
-        vf = parse_quantity(free_speed, "m/s", "free_speed")
+        v = qty(speed, "km/h", "m/s", "speed")
+        vf = qty(free_speed, "km/h", "m/s", "free_speed")
         los = str(los_from_speed_ratio(v, vf))
         lo, hi = speed_ratio_range(los)
         result.update(
@@ -385,15 +414,17 @@ def los_cmd(
 @app.command("queue")
 @handle_errors
 def queue_cmd(
-    flow: Annotated[str, typer.Option(help="Arrival flow, e.g. 600/h.")] = "600/h",
-    red: Annotated[str, typer.Option(help="Red time TR.")] = "30 s",
-    buffer: Annotated[str, typer.Option(help="Buffer length LB.")] = "60 m",
-    vehicle_length: Annotated[str, typer.Option(help="Space per queued vehicle LV.")] = "6 m",
+    flow: Annotated[str, typer.Option(help="Arrival flow [veh/h], e.g. 600.")] = "600 veh/h",
+    red: Annotated[str, typer.Option(help="Red time TR [s].")] = "30 s",
+    buffer: Annotated[str, typer.Option(help="Buffer length LB [m].")] = "60 m",
+    vehicle_length: Annotated[str, typer.Option(help="Space per queued vehicle LV [m].")] = "6 m",
     target: Annotated[
-        float | None, typer.Option(help="Target overflow probability: buffer needed.")
+        str | None,
+        typer.Option(help="Target overflow probability [-] in (0, 1): the buffer needed."),
     ] = None,
     monte_carlo: Annotated[
-        int, typer.Option(help="Also estimate by simulating this many red periods.")
+        int,
+        typer.Option(help=f"Also estimate by simulating this many red periods (0 to {MAX_MC:,})."),
     ] = 0,
     seed: Annotated[int | None, typer.Option(help="Random seed of the Monte Carlo run.")] = None,
     plot: PlotOpt = None,
@@ -402,18 +433,21 @@ def queue_cmd(
     """Probability that the queue of a red light outgrows its buffer (seed §2.6, Fig. 2.23)."""
     from tractive.arrivals import overflow_monte_carlo, queue_report
 
-    lam = parse_quantity(flow, "1/s", "flow")
-    tr = parse_quantity(red, "s", "red")
-    lb = parse_quantity(buffer, "m", "buffer")
-    lv = parse_quantity(vehicle_length, "m", "vehicle_length")
-    rep = queue_report(lam, tr, lb, lv, target)
+    check_out_file(plot, "plot", (".png",))
+    lam = qty(flow, "1/h", "1/s", "arrival_rate")
+    tr = qty(red, "s", "s", "red_time")
+    lb = qty(buffer, "m", "m", "buffer_length")
+    lv = qty(vehicle_length, "m", "m", "vehicle_length")
+    p_target = None if target is None else qty(target, "dimensionless", "dimensionless", "target")
+    count(monte_carlo, "monte_carlo", 0, MAX_MC)
+    rep = queue_report(lam, tr, lb, lv, p_target)
     rows: list[tuple[str, Any, str]] = [
         ("arrival flow", rep["flow_veh_h"], "veh/h"),
         ("mean arrivals in red λ·TR", rep["mean_arrivals"], "veh"),
         ("buffer NB = ⌊LB/LV⌋", rep["buffer_vehicles"], "veh"),
         ("P(n > NB)", rep["overflow_probability"], ""),
     ]
-    if target is not None:
+    if p_target is not None:
         rows += [
             ("buffer for the target", rep["required_buffer_vehicles"], "veh"),
             ("buffer length for the target", rep["required_buffer_length_m"], "m"),
@@ -436,8 +470,6 @@ def queue_cmd(
                 f"{mc.confidence:.0%} CI",
             )
         )
-    elif monte_carlo < 0:
-        raise ParameterError("monte_carlo", f"must be >= 0 (got {monte_carlo})")
     if plot is not None:
         from tractive.plots.arrivals import plot_queue_overflow
 
@@ -454,6 +486,7 @@ def modes_cmd(
     """Theoretical capacities of transport modes under their spacing laws (seed §2.5, §2.7)."""
     from tractive.capacity import compare_modes
 
+    check_out_file(plot, "plot", (".png",))
     table = compare_modes()
     if plot is not None:
         from tractive.plots.capacity import plot_modes
@@ -483,11 +516,16 @@ def modes_cmd(
 @app.command("arrivals")
 @handle_errors
 def arrivals_cmd(
-    flow: Annotated[str, typer.Option(help="Mean flow λ, e.g. 360/h or 0.1/s.")] = "0.1/s",
+    flow: Annotated[
+        str, typer.Option(help="Mean flow λ [veh/h], e.g. 360 or 0.1/s.")
+    ] = "360 veh/h",
     durations: Annotated[
-        str, typer.Option(help="Comma-separated counting intervals t, e.g. 10s,30s,60s.")
+        str,
+        typer.Option(help="Comma-separated counting intervals t [s], e.g. 10,30,60 (at most 20)."),
     ] = "10 s,30 s,60 s",
-    max_count: Annotated[int, typer.Option(help="Largest n in the P(n) table.")] = 15,
+    max_count: Annotated[
+        int, typer.Option(help=f"Largest n in the P(n) table (0 to {MAX_COUNT:,}).")
+    ] = 15,
     plot: Annotated[
         Path | None, typer.Option(help="Directory for Fig. 2.21 and 2.22 (PNG).")
     ] = None,
@@ -495,14 +533,13 @@ def arrivals_cmd(
 ) -> None:
     """Random flow: exponential headways and Poisson arrivals P(n) in t (seed §2.6)."""
     from tractive.arrivals import headway_mean, headway_variance, poisson_pmf
-    from tractive.units import parse_list
 
-    lam = parse_quantity(flow, "1/s", "flow")
+    check_out_dir(plot, "plot")
+    lam = qty(flow, "1/h", "1/s", "arrival_rate")
     if not lam > 0:
-        raise ParameterError("flow", f"must be > 0 veh/s (got {lam})")
-    ts = parse_list(durations, "s", "durations")
-    if max_count < 0:
-        raise ParameterError("max_count", f"must be >= 0 (got {max_count})")
+        raise ParameterError("arrival_rate", f"must be > 0 veh/h (got {lam * 3600:g} veh/h)")
+    ts = qty_list(durations, "s", "s", "durations", max_items=20)
+    count(max_count, "max_count", 0, MAX_COUNT)
     n = list(range(max_count + 1))
     table = [{"n": k, **{f"P(n) in {t:g} s": float(poisson_pmf(k, lam, t)) for t in ts}} for k in n]
     result: dict[str, Any] = {

@@ -5,8 +5,11 @@ from __future__ import annotations
 import functools
 import json
 import math
+import os
 import sys
+import tempfile
 from collections.abc import Callable
+from pathlib import Path
 from typing import Annotated, Any, TypeVar
 
 import typer
@@ -14,12 +17,18 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from tractive.errors import TractiveError
-from tractive.units import parse_quantity
+from tractive.errors import ParameterError, TractiveError
+from tractive.units import given_unit, parse_list, parse_quantity
 
 app = typer.Typer(
     name="tractive",
-    help="Vehicle dynamics, energy and line capacity from first principles.",
+    help=(
+        "Vehicle dynamics, energy and line capacity from first principles.\n\n"
+        "Options take quantities with units (50km/h, 12t, 5%); a bare number is read in the "
+        "unit shown in brackets, e.g. [km/h]. Exit codes: 0 done; 1 internal error (rerun "
+        "with --debug); 2 bad input (one line naming the field and the allowed range); 3 the "
+        "run ended with a status other than ok (e.g. trace-missed)."
+    ),
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
@@ -46,20 +55,131 @@ def clean(obj: Any) -> Any:
     return obj
 
 
+EXIT_OK = 0
+EXIT_INTERNAL = 1
+EXIT_INPUT = 2
+EXIT_STATUS = 3
+"""Exit codes: 0 done; 1 internal error (a bug: rerun with --debug); 2 bad input (one line naming
+the field); 3 the run finished but its status is not ``ok`` (e.g. ``trace-missed``)."""
+
+_state: dict[str, Any] = {"debug": False, "json": False}
+_given: dict[str, tuple[str, str]] = {}  # field -> (SI unit, unit the user gave) of this command
+_warnings: list[str] = []  # warnings shown during this command (also put into --json output)
+
+
+def qty(value: Any, unit: str, si: str, field: str, *, allow_inf: bool = False) -> float:
+    """An option's value in SI: a quantity with a unit is converted, a bare number is read in
+    the option's displayed ``unit`` (``--saturation 1800`` with ``[veh/h]`` is 1800 veh/h).
+    The unit the user gave is kept so that an error about ``field`` is quoted in it."""
+    out = parse_quantity(value, si, field, bare_unit=unit, allow_inf=allow_inf)
+    _given[field] = (si, given_unit(value, unit))
+    return out
+
+
+def qty_list(text: str, unit: str, si: str, field: str, max_items: int = 100) -> list[float]:
+    """A comma-separated list of quantities, bare numbers in ``unit`` (see :func:`qty`)."""
+    out = parse_list(text, si, field, bare_unit=unit, max_items=max_items)
+    _given[field] = (si, given_unit(text.split(",")[0], unit))
+    return out
+
+
+def count(value: int, field: str, low: int, high: int) -> int:
+    """An integer option within its documented bounds [low, high]."""
+    if not low <= value <= high:
+        raise ParameterError(field, f"must be an integer in [{low:,}, {high:,}] (got {value:,})")
+    return value
+
+
+def check_out_dir(path: Path | None, field: str = "out") -> Path | None:
+    """Check, before any work, that ``path`` can take the outputs: create the directory (it
+    must not be an existing file) and write and remove a probe file in it."""
+    if path is None:
+        return None
+    if path.exists() and not path.is_dir():
+        raise ParameterError(field, f"{path} is an existing file; give a directory")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=path):
+            pass
+    except OSError as exc:
+        raise ParameterError(
+            field, f"cannot write into {path}: {exc.strerror or exc}".rstrip()
+        ) from None
+    return path
+
+
+def check_out_file(path: Path | None, field: str = "plot", suffixes: tuple[str, ...] = ()) -> None:
+    """Check, before any work, that a file can be written at ``path``: not a directory, the
+    suffix is one of ``suffixes``, its folder can be created and written, an existing file can
+    be overwritten."""
+    if path is None:
+        return
+    if path.is_dir():
+        raise ParameterError(field, f"{path} is a directory; give a file name")
+    if suffixes and path.suffix.lower() not in suffixes:
+        raise ParameterError(field, f"{path}: the file name must end in {' or '.join(suffixes)}")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise ParameterError(field, f"cannot overwrite {path}: permission denied")
+    check_out_dir(path.parent, field)
+
+
+def confirm_size(nbytes: float, what: str, yes: bool, limit: float | None = None) -> None:
+    """Refuse work whose output or memory exceeds ``limit`` bytes (default: 1 GB for files)
+    unless the user gave ``--yes``; the message says how big it would be."""
+    limit = 1e9 if limit is None else limit
+    if nbytes > limit and not yes:
+        raise ParameterError(
+            "yes",
+            f"{what} would take about {nbytes / 1e9:.1f} GB (more than {limit / 1e9:.1f} GB); "
+            "rerun with --yes to go on",
+        )
+
+
+def memory_bytes() -> float:
+    """Physical memory of this machine, bytes (for the 'half the machine' limit)."""
+    try:
+        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):  # pragma: no cover - non-POSIX
+        return 8e9
+
+
 def emit_json(obj: Any) -> None:
+    """Print ``obj`` as JSON on stdout (with the warnings shown during the command, if any)."""
+    if _warnings and isinstance(obj, dict):
+        obj = {**obj, "warnings": list(_warnings)}
     typer.echo(json.dumps(clean(obj), indent=2))
 
 
+def report_error(field: str | None, message: str, kind: str) -> None:
+    """One line on stderr and, with --json, a JSON object on stdout."""
+    typer.echo(f"error: {message}" if kind != "internal" else message, err=True)
+    if _state["json"]:
+        typer.echo(
+            json.dumps({"error": {"field": field, "message": message, "kind": kind}}, indent=2)
+        )
+
+
 def handle_errors(fn: F) -> F:
-    """Turn tractive's typed errors into one line on stderr and exit code 2."""
+    """Run a command: tractive's typed errors become one line on stderr (and a JSON object on
+    stdout with ``--json``) and exit code 2; an error about an option given with a unit is
+    quoted in that unit."""
 
     @functools.wraps(fn)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
+        _given.clear()
+        _state["json"] = bool(kwargs.get("as_json", False)) or _state["json"]
         try:
             return fn(*args, **kwargs)
         except TractiveError as exc:
-            typer.echo(f"error: {exc}", err=True)
-            raise typer.Exit(2) from None
+            if isinstance(exc, ParameterError) and exc.field in _given:
+                exc = exc.in_unit(*_given[exc.field])
+            field = getattr(exc, "field", None) or getattr(exc, "kind", None)
+            report_error(field, str(exc), "input")
+            raise typer.Exit(EXIT_INPUT) from None
+        except OSError as exc:  # a file that cannot be read or written (disk full, permissions)
+            name = exc.filename or "file"
+            report_error("file", f"{name}: {exc.strerror or exc}", "input")
+            raise typer.Exit(EXIT_INPUT) from None
 
     return wrapper  # type: ignore[return-value]
 
@@ -78,11 +198,11 @@ def fmt(value: Any, digits: int = 4) -> str:
     return f"{value:.{digits}g}"
 
 
-def quantity_or_inf(text: str, unit: str, field: str) -> float:
-    """Like :func:`~tractive.units.parse_quantity`, also accepting ``inf`` (e.g. brick wall)."""
-    if text.strip().lower() in ("inf", "infinity", "∞", "brick-wall"):
+def quantity_or_inf(text: str, unit: str, si: str, field: str) -> float:
+    """Like :func:`qty`, also accepting ``inf`` or ``brick-wall`` (e.g. the brick wall aF)."""
+    if text.strip().lower() == "brick-wall":
         return float("inf")
-    return parse_quantity(text, unit, field)
+    return qty(text, unit, si, field, allow_inf=True)
 
 
 def rows_table(title: str, rows: list[tuple[str, Any, str]]) -> Table:

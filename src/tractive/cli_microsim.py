@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -11,12 +12,16 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 from tractive.cli_common import (
     JsonOpt,
     app,
+    check_out_dir,
+    confirm_size,
     console,
     emit_json,
     frame_table,
     handle_errors,
+    memory_bytes,
     rows_table,
 )
+from tractive.errors import ParameterError
 
 
 @app.command("sim")
@@ -28,14 +33,36 @@ def sim_cmd(
     out: Annotated[
         Path | None, typer.Option(help="Directory for the tables (CSV, Parquet) and plots (PNG).")
     ] = None,
+    trajectory_format: Annotated[
+        str, typer.Option(help="Trajectories file: parquet, csv or both.")
+    ] = "parquet",
     progress: Annotated[bool, typer.Option(help="Show a progress bar on stderr.")] = True,
+    yes: Annotated[
+        bool,
+        typer.Option(
+            "--yes", help="Go on when the run needs more than half the memory or writes over 1 GB."
+        ),
+    ] = False,
     as_json: JsonOpt = False,
 ) -> None:
-    """Simulate strings of vehicles under their spacing laws (seed §2.3.2, §2.5, §2.6)."""
+    """Simulate strings of vehicles under their spacing laws (seed §2.3.2, §2.5, §2.6).
+
+    The size of the run is estimated first: a run that needs more than half the machine's
+    memory, or whose files would exceed 1 GB, needs --yes."""
     from tractive import microsim as ms
 
+    check_out_dir(out)
+    if trajectory_format not in ("parquet", "csv", "both"):
+        raise ParameterError(
+            "trajectory_format", f"must be parquet, csv or both (got {trajectory_format!r})"
+        )
     sc = ms.load_scenario(scenario)
-    if progress and not as_json:
+    size = ms.estimate_size(sc)
+    confirm_size(size["memory_bytes"], f"the run of {sc.name}", yes, 0.5 * memory_bytes())
+    if out is not None:
+        nbytes = size["trajectory_rows"] * ms.TRAJECTORY_ROW_FILE_BYTES[trajectory_format]
+        confirm_size(nbytes + 200 * size["vehicles"], f"the files in {out}", yes)
+    if progress and not as_json and sys.stderr.isatty():
         cols = (
             TextColumn("simulating"),
             BarColumn(),
@@ -53,7 +80,7 @@ def sim_cmd(
         res = ms.run(sc)
     written: list[str] = []
     if out is not None:
-        written = res.write(str(out))
+        written = res.write(str(out), trajectory_format=trajectory_format)
         if len(res.detectors):
             res.plot_detectors(str(out / "detectors.png"))
             written.append(str(out / "detectors.png"))

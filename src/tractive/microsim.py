@@ -406,8 +406,13 @@ class SimResult:
             out["mean_flow_veh_h"] = {f"{k:g} m": float(x) for k, x in g.items()}
         return out
 
-    def write(self, directory: str) -> list[str]:
-        """Write every table as CSV and Parquet; returns the paths."""
+    def write(self, directory: str, trajectory_format: str = "parquet") -> list[str]:
+        """Write the tables (CSV and Parquet) and the trajectories (Parquet, or CSV with
+        ``trajectory_format="csv"``, or both with ``"both"``); returns the paths."""
+        if trajectory_format not in ("parquet", "csv", "both"):
+            raise ParameterError(
+                "trajectory_format", f"must be parquet, csv or both (got {trajectory_format!r})"
+            )
         d = Path(directory)
         d.mkdir(parents=True, exist_ok=True)
         paths = []
@@ -415,7 +420,10 @@ class SimResult:
             df = getattr(self, name)
             if df is None or len(df) == 0:
                 continue
-            for ext in ("csv", "parquet"):
+            exts: tuple[str, ...] = ("csv", "parquet")
+            if name == "trajectories" and trajectory_format != "both":
+                exts = (trajectory_format,)
+            for ext in exts:
                 p = d / f"{name}.{ext}"
                 if ext == "csv":
                     df.to_csv(p, index=False)
@@ -935,3 +943,39 @@ def load_scenario(path: str | Path) -> Scenario:
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError("scenario", f"invalid TOML: {exc}", str(p)) from None
     return scenario_from_dict(data, where=str(p), base=p.parent)
+
+
+TRAJECTORY_ROW_BYTES = 5 * 8
+"""Bytes of one trajectory sample in memory (time, vehicle, position, speed, acceleration)."""
+TRAJECTORY_ROW_FILE_BYTES = {"parquet": 5 * 8, "csv": 5 * 14, "both": 5 * 22}
+"""Bytes of one trajectory sample on disk, about (CSV: 14 characters a number)."""
+VEHICLE_BYTES = 1000
+"""Bytes per vehicle of a run in memory with its result tables, about (state 184 B, ledger and
+tables; measured peak 419-443 B, doubled as a margin)."""
+
+
+def estimate_size(sc: Scenario) -> dict[str, float]:
+    """Vehicles, trajectory samples and memory of a run of ``sc``, estimated before the run
+    (the command line refuses runs over half the memory or writing over 1 GB without --yes).
+
+    Returns ``vehicles``, ``trajectory_rows``, ``memory_bytes``.
+    """
+    d = sc.demand
+    if d.vehicles is not None:
+        n = float(d.vehicles)
+    elif d.kind == "flow":
+        n = d.flow * sc.duration + 10.0
+    elif d.kind == "timetable":
+        n = float(len(d.departures)) or (sc.duration - d.start) / max(d.headway, sc.dt) + 1.0
+    else:  # as fast as the law admits: at most one vehicle a step
+        n = sc.duration / sc.dt + 1.0
+    nsteps = sc.duration / sc.dt
+    rows = 0.0
+    if sc.trajectories:
+        active = n if sc.ring else min(n, sc.route.length / 5.0 + 10.0)
+        rows = (nsteps // sc.trajectory_every + 1) * max(active, 1.0)
+    return {
+        "vehicles": n,
+        "trajectory_rows": rows,
+        "memory_bytes": n * VEHICLE_BYTES + rows * TRAJECTORY_ROW_BYTES * 3,
+    }

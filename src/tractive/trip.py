@@ -821,3 +821,16 @@ def follow_cycle_many(
         int(np.ceil(ct[-1] / dt)) + 2,
     )
     return _batch_frame(P, ST, LED, vs, fields, n, label, "cycle")
+
+
+def estimate_steps(vehicle: Vehicle | str, route: Route | str, dt: float) -> float:
+    """Number of time steps a trip of ``vehicle`` on ``route`` takes at step ``dt`` (s),
+    estimated before the run from the route's length at half the lowest speed limit plus the
+    dwell times (the first buffer size of :func:`simulate`; the command line uses it to refuse
+    runs that would not fit in memory)."""
+    veh = load_vehicle(vehicle)
+    rt = load_route(route)
+    dt = _check_dt(dt)
+    _, stop_dwell = rt.trip_stops
+    vmin = float(min(rt.speed_limits.min(), veh.line_speed))
+    return (rt.length / (0.5 * vmin) + float(stop_dwell.sum())) / dt + 64

@@ -1,82 +1,247 @@
-"""Quantities with units at the edges (config files, CLI options), SI floats inside.
+"""Quantities with units at the edges (config files, CLI options, Python API), SI floats inside.
+
+The units policy (see ``docs/units.md``):
+
+* **Inside**, every float is SI (m, s, kg, N, W, J; speeds m/s, flows veh/s, densities veh/m,
+  grades as fractions).
+* **Python API**: every public function or constructor that takes a physical quantity accepts an
+  SI number (or NumPy array), a string with a unit (``"50 km/h"``) or a pint ``Quantity``, all
+  through :func:`parse_quantity` (constructors) or the :func:`quantities` decorator (functions).
+  A bare number is SI.
+* **Command line and files**: options and fields name their unit (``[km/h]``); a quantity with a
+  unit is converted; a bare number is read in that displayed unit (:func:`parse_quantity` with
+  ``bare_unit``).
 
 Parsing uses pint. ``parse_quantity("50 km/h", "m/s", "line_speed")`` returns 13.888...;
-a bare number is taken in the target unit. ``%`` means 1/100 (``"5 %"`` -> 0.05).
+``%`` means 1/100 (``"5 %"`` -> 0.05), ``‰`` 1/1000.
 """
 
 from __future__ import annotations
 
+import functools
+import inspect
+import math
+import numbers
+from collections.abc import Callable
 from functools import lru_cache
-from typing import Any
+from typing import Any, TypeVar
 
+import numpy as np
 import pint
 
 from tractive.errors import ParameterError
 
+F = TypeVar("F", bound=Callable[..., Any])
+
 
 @lru_cache(maxsize=1)
 def registry() -> pint.UnitRegistry:
-    """The shared pint unit registry (with ``pax``, ``veh`` as counting units)."""
+    """The shared pint unit registry (with ``veh``, ``pax``, ``train``, ``bike`` as counts)."""
     ureg: pint.UnitRegistry = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
     ureg.define("veh = [] = vehicle = vehicles")
     ureg.define("pax = [] = passenger = passengers")
     ureg.define("train = [] = trains")
+    ureg.define("bike = [] = bikes = bicycle = bicycles")
     return ureg
 
 
-@lru_cache(maxsize=2048)
-def _parse_text(text: str, unit: str) -> float:
+def _unit_text(unit: str) -> str:
+    """A unit as a reader writes it (``m/s**2`` -> ``m/s²``, ``dimensionless`` -> ``-``)."""
+    if unit in ("", "dimensionless"):
+        return ""
+    return unit.replace("**2", "²").replace("**3", "³").replace("^2", "²").replace("^3", "³")
+
+
+@lru_cache(maxsize=4096)
+def _parse_text(text: str, unit: str, bare_unit: str) -> tuple[float, str]:
+    """(value in ``unit``, the unit the text was given in) of a quantity written as text."""
     ureg = registry()
-    cleaned = text.strip().replace("‰", " permille")
+    cleaned = text.strip().replace("‰", " permille").replace("²", "**2").replace("³", "**3")
+    if not cleaned:
+        raise ValueError("empty")
     q: Any = ureg.Quantity(cleaned)
     if not isinstance(q, pint.Quantity):  # pragma: no cover - pint returns a number for "5"
-        return float(q)
-    if q.dimensionless and q.units == ureg.dimensionless:
-        return float(q.magnitude)
-    return float(q.to(unit).magnitude)
+        q = ureg.Quantity(float(q), bare_unit)
+    elif q.dimensionless and q.units == ureg.dimensionless:
+        q = ureg.Quantity(float(q.magnitude), bare_unit)
+    given = bare_unit if q.units == ureg.dimensionless else f"{q.units:~C}"
+    return float(q.to(unit).magnitude), given
 
 
-def parse_quantity(value: Any, unit: str, field: str, where: str | None = None) -> float:
-    """Convert ``value`` (number or string with unit) to a float in ``unit``.
+def _from_pint(value: Any, unit: str) -> tuple[float | np.ndarray, str]:
+    """Convert a pint Quantity (of any registry) to ``unit``; return (magnitude, its unit)."""
+    ureg = registry()
+    q = value if value._REGISTRY is ureg else ureg.Quantity(value.magnitude, str(value.units))
+    mag = q.to(unit).magnitude
+    return (np.asarray(mag, dtype=float) if np.ndim(mag) else float(mag)), f"{q.units:~C}"
+
+
+def parse_quantity(
+    value: Any,
+    unit: str,
+    field: str,
+    where: str | None = None,
+    *,
+    bare_unit: str | None = None,
+    allow_inf: bool = True,
+) -> float:
+    """Convert ``value`` (number, string with unit or pint Quantity) to a float in ``unit``.
 
     Parameters
     ----------
-    value : float, int or str
-        ``12.5``, ``"12 t"``, ``"50km/h"``, ``"5 %"``, ``"600/h"``. A bare number is in ``unit``.
+    value : float, int, str or pint.Quantity
+        ``12.5``, ``"12 t"``, ``"50km/h"``, ``"5 %"``, ``"600/h"``, ``ureg("3 m/s^2")``.
     unit : str
         Target unit understood by pint (``"kg"``, ``"m/s"``, ``"W"``, ``"dimensionless"``).
     field : str
         Name of the parameter, used in the error message.
+    where : str, optional
+        File (and line) the value came from, for the error message.
+    bare_unit : str, optional
+        Unit of a bare number (``"1800"``); default ``unit``. The command line and files read
+        bare numbers in their displayed unit (``--saturation 1800`` is 1800 veh/h).
+    allow_inf : bool
+        Accept ``inf`` (e.g. the brick-wall failure deceleration; the range checks of the
+        caller reject it where it makes no sense); NaN is never accepted.
 
     Raises
     ------
     ParameterError
-        If the text cannot be parsed or has the wrong dimension.
+        If the value cannot be read, has the wrong dimension, or is not a finite number.
     """
-    if isinstance(value, bool):
-        raise ParameterError(field, f"expected a quantity in {unit}, got {value!r}", where)
-    if isinstance(value, int | float):
-        return float(value)
-    if not isinstance(value, str):
-        raise ParameterError(field, f"expected a quantity in {unit}, got {value!r}", where)
-    try:
-        return _parse_text(value, unit)
-    except pint.DimensionalityError:
-        raise ParameterError(
-            field, f"{value!r} has the wrong dimension; expected a quantity in {unit}", where
-        ) from None
-    except Exception:
-        raise ParameterError(
-            field, f"cannot read {value!r} as a quantity in {unit} (e.g. '12 {unit}')", where
-        ) from None
+    bare = bare_unit or unit
+    expected = f"a quantity in {_unit_text(bare) or 'units of 1'}"
+    if isinstance(value, bool) or value is None:
+        raise ParameterError(field, f"expected {expected}, got {value!r}", where)
+    if isinstance(value, numbers.Real):
+        out = float(value)
+        if bare != unit:
+            out = float(registry().Quantity(out, bare).to(unit).magnitude)
+    elif isinstance(value, pint.Quantity):
+        try:
+            conv, _ = _from_pint(value, unit)
+        except pint.DimensionalityError:
+            raise ParameterError(
+                field, f"{value} has the wrong dimension; expected {expected}", where
+            ) from None
+        if np.ndim(conv):
+            raise ParameterError(field, f"expected a single value, got {value}", where)
+        out = float(conv)
+    elif isinstance(value, str):
+        if value.strip().lower() in ("inf", "+inf", "infinity", "∞") and allow_inf:
+            return math.inf
+        try:
+            out, _ = _parse_text(value, unit, bare)
+        except pint.DimensionalityError:
+            raise ParameterError(
+                field, f"{value!r} has the wrong dimension; expected {expected}", where
+            ) from None
+        except Exception:
+            example = f"12 {_unit_text(bare)}".strip()
+            raise ParameterError(
+                field, f"cannot read {value!r} as {expected} (e.g. '{example}')", where
+            ) from None
+    else:
+        raise ParameterError(field, f"expected {expected}, got {value!r}", where)
+    if math.isnan(out) or (math.isinf(out) and not allow_inf):
+        raise ParameterError(field, f"must be a finite number (got {value!r})", where)
+    return out
 
 
-def parse_list(text: str, unit: str, field: str) -> list[float]:
-    """Parse a comma-separated list of quantities, e.g. ``"0,5%,10%"``."""
-    items = [t for t in (p.strip() for p in text.split(",")) if t]
+def given_unit(value: Any, bare_unit: str) -> str:
+    """The unit a user wrote ``value`` in (``"50 km/h"`` -> ``km/h``; a bare number ->
+    ``bare_unit``), used to quote errors in the user's unit."""
+    if isinstance(value, pint.Quantity):
+        return f"{value.units:~C}"
+    if isinstance(value, str):
+        try:
+            return _parse_text(value, bare_unit, bare_unit)[1]
+        except Exception:
+            return bare_unit
+    return bare_unit
+
+
+def convert(value: float, unit_from: str, unit_to: str) -> float:
+    """``value`` in ``unit_from`` expressed in ``unit_to`` (pint; offsets handled)."""
+    return float(registry().Quantity(value, unit_from).to(unit_to).magnitude)
+
+
+def to_si(value: Any, unit: str, field: str) -> Any:
+    """SI value of an API argument: numbers and arrays are SI already and pass unchanged;
+    strings and pint Quantities (scalars or arrays) are converted to ``unit``."""
+    if isinstance(value, str):
+        return parse_quantity(value, unit, field)
+    if isinstance(value, pint.Quantity):
+        try:
+            return _from_pint(value, unit)[0]
+        except pint.DimensionalityError:
+            raise ParameterError(
+                field, f"{value} has the wrong dimension; expected a quantity in {unit}"
+            ) from None
+    if isinstance(value, list | tuple) and any(isinstance(v, str | pint.Quantity) for v in value):
+        return np.array([to_si(v, unit, field) for v in value], dtype=float)
+    return value
+
+
+def _needs_parsing(value: Any) -> bool:
+    if isinstance(value, str | pint.Quantity):
+        return True
+    if isinstance(value, list | tuple):
+        return any(isinstance(v, str | pint.Quantity) for v in value)
+    return False
+
+
+def quantities(**units: str) -> Callable[[F], F]:
+    """Decorator: the named parameters of a public function accept SI numbers or arrays, unit
+    strings and pint Quantities alike (the one helper of the units policy).
+
+    ``@quantities(speed="m/s", duration="s")`` converts ``speed="50 km/h"`` to 13.89 before the
+    call; numbers and arrays pass through untouched (they are SI), so the cost on the numeric
+    path is one type check per argument. A :class:`~tractive.errors.ParameterError` that the
+    function raises for a parameter given with a unit is quoted in that unit too.
+    """
+
+    def deco(fn: F) -> F:
+        sig = inspect.signature(fn)
+        names = list(sig.parameters)
+        unknown = set(units) - set(names)
+        if unknown:  # pragma: no cover - programming error
+            raise TypeError(f"{fn.__name__} has no parameters {sorted(unknown)}")
+
+        @functools.wraps(fn)
+        def wrapper(*args: Any, **kwargs: Any) -> Any:
+            if not any(map(_needs_parsing, args)) and not any(map(_needs_parsing, kwargs.values())):
+                return fn(*args, **kwargs)
+            bound = sig.bind(*args, **kwargs)
+            given: dict[str, Any] = {}
+            for name, unit in units.items():
+                if name in bound.arguments and _needs_parsing(bound.arguments[name]):
+                    given[name] = bound.arguments[name]
+                    bound.arguments[name] = to_si(bound.arguments[name], unit, name)
+            try:
+                return fn(*bound.args, **bound.kwargs)
+            except ParameterError as exc:
+                if exc.field in given:
+                    unit = units[exc.field]
+                    raise exc.in_unit(unit, given_unit(given[exc.field], unit)) from None
+                raise
+
+        wrapper.__tractive_units__ = dict(units)  # type: ignore[attr-defined]
+        return wrapper  # type: ignore[return-value]
+
+    return deco
+
+
+def parse_list(
+    text: str, unit: str, field: str, *, bare_unit: str | None = None, max_items: int = 1000
+) -> list[float]:
+    """Parse a comma-separated list of quantities, e.g. ``"0,5%,10%"`` (at most ``max_items``)."""
+    items = [t for t in (p.strip() for p in str(text).split(",")) if t]
     if not items:
         raise ParameterError(field, f"expected a comma-separated list of quantities in {unit}")
-    return [parse_quantity(t, unit, field) for t in items]
+    if len(items) > max_items:
+        raise ParameterError(field, f"at most {max_items} values (got {len(items)})")
+    return [parse_quantity(t, unit, field, bare_unit=bare_unit) for t in items]
 
 
 def format_quantity(value: float, unit_from: str, unit_to: str, digits: int = 3) -> str:

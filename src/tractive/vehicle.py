@@ -19,6 +19,7 @@ from pydantic import Field, field_validator, model_validator
 
 from tractive._model import TractiveModel
 from tractive.errors import ParameterError, UnknownPresetError
+from tractive.plausibility import vehicle_findings, warn_all
 from tractive.units import parse_quantity
 
 STANDARD_GRAVITY = 9.80665
@@ -176,6 +177,17 @@ class Vehicle(TractiveModel):
             raise ValueError(
                 f"passengers: must be <= capacity_passengers ({self.capacity_passengers})"
             )
+        warn_all(
+            vehicle_findings(
+                self.category,
+                self.max_power,
+                self.total_mass,
+                self.empty_mass,
+                self.line_speed,
+                self.drag_coefficient * self.frontal_area,
+            ),
+            f"vehicle {self.name!r}",
+        )
         return self
 
     # ---- derived quantities -------------------------------------------------------------

@@ -1,0 +1,77 @@
+"""Plausibility of vehicle data: warn when a value lies far outside what real vehicles have.
+
+The ranges, by vehicle kind, and the vehicles they were taken from are in
+``tractive/data/plausibility.toml``. A value outside its range is allowed (a study may explore it)
+but raises a :class:`~tractive.errors.PlausibilityWarning` that names the field, the value and the
+range in the units engineers use (W/kg, km/h, t, m²); the command line shows it as one line.
+"""
+
+from __future__ import annotations
+
+import tomllib
+import warnings
+from functools import cache
+from importlib import resources
+from typing import Any
+
+from tractive.errors import PlausibilityWarning
+
+
+@cache
+def ranges() -> dict[str, dict[str, Any]]:
+    """The plausible ranges by kind (``road``, ``rail``, ``bicycle``, ``control``)."""
+    text = (resources.files("tractive") / "data" / "plausibility.toml").read_text("utf-8")
+    return tomllib.loads(text)
+
+
+def _outside(name: str, value: float, lo: float, hi: float, unit: str, what: str) -> str | None:
+    if lo <= value <= hi:
+        return None
+    return f"{name}: {value:.4g} {unit} is far outside the range of {what} ({lo:g}-{hi:g} {unit})"
+
+
+def vehicle_findings(
+    category: str,
+    max_power: float,
+    total_mass: float,
+    empty_mass: float,
+    line_speed: float,
+    drag_area: float,
+) -> list[str]:
+    """One message per value of a vehicle outside its kind's range (SI inputs)."""
+    r = ranges()[category]
+    kind = f"{category} vehicles"
+    checks = [
+        ("max_power/total_mass", max_power / total_mass, "power_per_mass_w_per_kg", "W/kg"),
+        ("line_speed", line_speed * 3.6, "line_speed_kmh", "km/h"),
+        ("empty_mass", empty_mass / 1000.0, "empty_mass_t", "t"),
+        ("drag_coefficient*frontal_area", drag_area, "drag_area_m2", "m²"),
+    ]
+    out = []
+    for name, value, key, unit in checks:
+        lo, hi = r[key]
+        msg = _outside(name, value, lo, hi, unit, kind)
+        if msg:
+            out.append(msg)
+    return out
+
+
+def control_findings(reaction_time: float, emergency_deceleration: float) -> list[str]:
+    """One message per control-law parameter outside the known range (SI inputs)."""
+    r = ranges()["control"]
+    out = []
+    for name, value, key, unit in (
+        ("reaction_time", reaction_time, "reaction_time_s", "s"),
+        ("emergency_deceleration", emergency_deceleration, "emergency_deceleration_mps2", "m/s²"),
+    ):
+        lo, hi = r[key]
+        msg = _outside(name, value, lo, hi, unit, "drivers and train control systems")
+        if msg:
+            out.append(msg)
+    return out
+
+
+def warn_all(messages: list[str], subject: str) -> None:
+    """Issue one :class:`PlausibilityWarning` per message, prefixed with ``subject``."""
+    for msg in messages:
+        warnings.warn(f"{subject}: {msg}", PlausibilityWarning, stacklevel=4)
