@@ -31,6 +31,7 @@ import numpy as np
 import pandas as pd
 
 from tractive.errors import ParameterError
+from tractive.units import quantities
 
 ArrayLike = Any
 
@@ -84,6 +85,7 @@ def _at_most(x: np.ndarray, limit: np.ndarray, field: str, what: str, unit: str)
 
 
 # ---- definitions (§2.5.1) -------------------------------------------------------------------
+@quantities(time_headway="s")
 def flow_from_headway(time_headway: ArrayLike) -> np.ndarray:
     """Flow f = N/T = 1/TH, veh/s, from the time headway TH > 0 in s (seed Eq. 2.3).
 
@@ -93,6 +95,7 @@ def flow_from_headway(time_headway: ArrayLike) -> np.ndarray:
     return 1.0 / th
 
 
+@quantities(flow="1/s")
 def headway_from_flow(flow: ArrayLike) -> np.ndarray:
     """Time headway TH = 1/f, s, from the flow f >= 0 in veh/s (seed Eq. 2.3); f = 0 gives inf."""
     f = _nonneg(flow, "flow", "veh/s")
@@ -100,31 +103,37 @@ def headway_from_flow(flow: ArrayLike) -> np.ndarray:
         return 1.0 / f
 
 
+@quantities(gap="m", vehicle_length="m")
 def space_headway(gap: ArrayLike, vehicle_length: ArrayLike) -> np.ndarray:
     """Space headway SH = d + L, m (nose to nose), from gap d and vehicle length L in m (§2.5.1)."""
     return _nonneg(gap, "gap", "m") + _nonneg(vehicle_length, "vehicle_length", "m")
 
 
+@quantities(time_headway="s", speed="m/s")
 def space_headway_from_time(time_headway: ArrayLike, speed: ArrayLike) -> np.ndarray:
     """Space headway SH = v·TH, m, from TH > 0 in s and speed v >= 0 in m/s (seed §2.5.1)."""
     return _positive(time_headway, "time_headway", "s") * _nonneg(speed, "speed", "m/s")
 
 
+@quantities(space_headway="m")
 def density_from_space_headway(space_headway: ArrayLike) -> np.ndarray:
     """Density ρ = N/s = 1/SH, veh/m, from the space headway SH > 0 in m (seed Eq. 2.4)."""
     return 1.0 / _positive(space_headway, "space_headway", "m")
 
 
+@quantities(density="1/m", speed="m/s")
 def flow_from_density(density: ArrayLike, speed: ArrayLike) -> np.ndarray:
     """Flow f = ρ·v, veh/s, from density ρ >= 0 in veh/m and speed v >= 0 in m/s (Eqs. 2.4/2.5)."""
     return _nonneg(density, "density", "veh/m") * _nonneg(speed, "speed", "m/s")
 
 
+@quantities(flow="1/s", speed="m/s")
 def density_from_flow(flow: ArrayLike, speed: ArrayLike) -> np.ndarray:
     """Density ρ = f/v, veh/m, from flow f >= 0 in veh/s and speed v > 0 in m/s (seed Eq. 2.4)."""
     return _nonneg(flow, "flow", "veh/s") / _positive(speed, "speed", "m/s")
 
 
+@quantities(flow="1/s", capacity="1/s")
 def capacity_factor(flow: ArrayLike, capacity: ArrayLike) -> np.ndarray:
     """Capacity factor f/Q, dimensionless: measured flow over theoretical capacity (§2.5.1).
 
@@ -134,6 +143,7 @@ def capacity_factor(flow: ArrayLike, capacity: ArrayLike) -> np.ndarray:
     return _nonneg(flow, "flow") / _positive(capacity, "capacity")
 
 
+@quantities(flow="1/s")
 def passenger_flow(flow: ArrayLike, occupancy: ArrayLike) -> np.ndarray:
     """Passenger flow NP·f, pax/s, from vehicle flow f >= 0 in veh/s and occupancy NP >= 0 pax/veh.
 
@@ -142,21 +152,25 @@ def passenger_flow(flow: ArrayLike, occupancy: ArrayLike) -> np.ndarray:
     return _nonneg(occupancy, "occupancy", "pax/veh") * _nonneg(flow, "flow", "veh/s")
 
 
+@quantities(flow="1/s")
 def per_hour(flow: ArrayLike) -> np.ndarray:
     """Convert a flow from 1/s to 1/h (veh/s → veh/h, i.e. vphpd for one direction)."""
     return _arr(flow) * SECONDS_PER_HOUR
 
 
+@quantities(flow="1/s")
 def from_per_hour(flow: ArrayLike) -> np.ndarray:
     """Convert a flow from 1/h to 1/s (veh/h → veh/s)."""
     return _arr(flow) / SECONDS_PER_HOUR
 
 
+@quantities(density="1/m")
 def per_km(density: ArrayLike) -> np.ndarray:
     """Convert a density from 1/m to 1/km (veh/m → veh/km)."""
     return _arr(density) * METRES_PER_KM
 
 
+@quantities(density="1/m")
 def from_per_km(density: ArrayLike) -> np.ndarray:
     """Convert a density from 1/km to 1/m (veh/km → veh/m)."""
     return _arr(density) / METRES_PER_KM
@@ -202,6 +216,7 @@ def _density_in_range(density: ArrayLike, jam_density: np.ndarray) -> np.ndarray
     return rho
 
 
+@quantities(density="1/m", free_speed="m/s", jam_density="1/m")
 def greenshields_speed(
     density: ArrayLike, free_speed: ArrayLike, jam_density: ArrayLike
 ) -> np.ndarray:
@@ -214,6 +229,7 @@ def greenshields_speed(
     return vf * (1.0 - rho / rj)
 
 
+@quantities(speed="m/s", free_speed="m/s", jam_density="1/m")
 def greenshields_density(
     speed: ArrayLike, free_speed: ArrayLike, jam_density: ArrayLike
 ) -> np.ndarray:
@@ -224,6 +240,7 @@ def greenshields_density(
     return rj * (1.0 - v / vf)
 
 
+@quantities(density="1/m", free_speed="m/s", jam_density="1/m")
 def greenshields_flow(
     density: ArrayLike, free_speed: ArrayLike, jam_density: ArrayLike
 ) -> np.ndarray:
@@ -233,6 +250,7 @@ def greenshields_flow(
     return vf * rho * (1.0 - rho / rj)  # = VF·(ρ − ρ²/ρJ), never < 0 on the domain
 
 
+@quantities(speed="m/s", free_speed="m/s", jam_density="1/m")
 def greenshields_flow_from_speed(
     speed: ArrayLike, free_speed: ArrayLike, jam_density: ArrayLike
 ) -> np.ndarray:
@@ -246,6 +264,7 @@ def greenshields_flow_from_speed(
     return rj * v * (1.0 - v / vf)  # = ρJ·(v − v²/VF), never < 0 on the domain
 
 
+@quantities(free_speed="m/s", jam_density="1/m")
 def greenshields_capacity(free_speed: float, jam_density: float) -> FundamentalCapacity:
     """Greenshields capacity Q = VF·ρJ/4 at v_crit = VF/2, ρ_crit = ρJ/2 (seed §2.5.4).
 
@@ -258,6 +277,7 @@ def greenshields_capacity(free_speed: float, jam_density: float) -> FundamentalC
     )
 
 
+@quantities(width="m", area_jam_density="1/m**2")
 def bike_lane_jam_density(
     width: ArrayLike, area_jam_density: ArrayLike = BIKE_AREA_JAM_DENSITY
 ) -> np.ndarray:
@@ -271,6 +291,7 @@ def bike_lane_jam_density(
     )
 
 
+@quantities(width="m", free_speed="m/s", area_jam_density="1/m**2")
 def bike_lane_capacity(
     width: float = BIKE_LANE_WIDTH,
     free_speed: float = BIKE_FREE_SPEED,
@@ -285,6 +306,7 @@ def bike_lane_capacity(
     return greenshields_capacity(free_speed, rj)
 
 
+@quantities(density="1/m", free_speed="m/s", jam_density="1/m", wave_speed="m/s")
 def triangular_flow(
     density: ArrayLike, free_speed: ArrayLike, jam_density: ArrayLike, wave_speed: ArrayLike
 ) -> np.ndarray:
@@ -300,6 +322,7 @@ def triangular_flow(
     return np.minimum(vf * rho, w * (rj - rho))
 
 
+@quantities(density="1/m", free_speed="m/s", jam_density="1/m", wave_speed="m/s")
 def triangular_speed(
     density: ArrayLike, free_speed: ArrayLike, jam_density: ArrayLike, wave_speed: ArrayLike
 ) -> np.ndarray:
@@ -312,6 +335,7 @@ def triangular_speed(
     return np.minimum(vf, congested)
 
 
+@quantities(free_speed="m/s", jam_density="1/m", wave_speed="m/s")
 def triangular_capacity(
     free_speed: float, jam_density: float, wave_speed: float
 ) -> FundamentalCapacity:
@@ -325,6 +349,7 @@ def triangular_capacity(
     return FundamentalCapacity(capacity=vf * rho_c, critical_speed=vf, critical_density=rho_c)
 
 
+@quantities(free_speed="m/s", jam_density="1/m", capacity="1/s")
 def triangular_wave_speed(free_speed: float, jam_density: float, capacity: float) -> float:
     """Backward wave speed w = Q/(ρJ − Q/VF), m/s, of the triangle through a given capacity.
 
@@ -383,6 +408,7 @@ def _ratio_lower() -> np.ndarray:
     return np.array([lo[k] for k in los_letters()], dtype=float)
 
 
+@quantities(density="1/m")
 def los_from_density(density: ArrayLike) -> np.ndarray:
     """LOS letter of uninterrupted flow from the density ρ >= 0 in veh/m (seed Tab. 2.5).
 
@@ -405,6 +431,7 @@ def density_range(los: str) -> tuple[float, float]:
     return low, float(up[i])
 
 
+@quantities(speed="m/s", free_speed="m/s")
 def los_from_speed_ratio(speed: ArrayLike, free_speed: ArrayLike) -> np.ndarray:
     """LOS letter of an urban street from average travel speed over free-flow speed (Tab. 2.6).
 
@@ -457,6 +484,7 @@ def los_table() -> pd.DataFrame:
 
 
 # ---- interrupted flow -----------------------------------------------------------------------
+@quantities(saturation_flow="1/s", effective_green="s", cycle_length="s")
 def signal_capacity(
     saturation_flow: ArrayLike,
     effective_green: ArrayLike,

@@ -13,6 +13,7 @@ import pandas as pd
 from scipy.optimize import brentq
 
 from tractive.errors import InfeasibleError, ParameterError
+from tractive.units import quantities
 from tractive.vehicle import STANDARD_GRAVITY, Vehicle
 
 ArrayLike = Any
@@ -24,6 +25,7 @@ def _angle(grade: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     return cos_a, g * cos_a
 
 
+@quantities(speed="m/s", max_power="W", max_tractive_force="N")
 def traction_force(
     speed: ArrayLike,
     max_power: float,
@@ -40,6 +42,7 @@ def traction_force(
     return np.minimum(np.where(v > 0, f, np.inf), max_tractive_force)
 
 
+@quantities(speed="m/s", total_mass="kg", grade="dimensionless")
 def rolling_resistance(
     speed: ArrayLike,
     total_mass: float,
@@ -57,6 +60,7 @@ def rolling_resistance(
     )
 
 
+@quantities(speed="m/s", frontal_area="m**2", air_density="kg/m**3")
 def air_drag(
     speed: ArrayLike, drag_coefficient: float, frontal_area: float, air_density: float = 1.25
 ) -> np.ndarray:
@@ -65,6 +69,7 @@ def air_drag(
     return 0.5 * drag_coefficient * air_density * frontal_area * v * v
 
 
+@quantities(total_mass="kg", grade="dimensionless")
 def gravity_force(total_mass: float, grade: ArrayLike) -> np.ndarray:
     """Fgrav = Mtot·g·sin α, N (seed §2.2.1); negative downhill."""
     _, sin_a = _angle(grade)
@@ -72,6 +77,7 @@ def gravity_force(total_mass: float, grade: ArrayLike) -> np.ndarray:
 
 
 # ---- the same for a Vehicle -----------------------------------------------------------------
+@quantities(speed="m/s")
 def transmission_efficiency(vehicle: Vehicle, speed: ArrayLike) -> np.ndarray:
     """ηT(v) from the vehicle's transmission stages (Fig. 2.3's step at 20 km/h)."""
     v = np.asarray(speed, dtype=float)
@@ -80,6 +86,7 @@ def transmission_efficiency(vehicle: Vehicle, speed: ArrayLike) -> np.ndarray:
     return se[np.clip(i, 0, None)]
 
 
+@quantities(speed="m/s")
 def vehicle_traction_force(vehicle: Vehicle, speed: ArrayLike) -> np.ndarray:
     """Maximum traction force of ``vehicle`` at speed v, N: ηT(v)·P/v capped by the force limit
     and, when given, the tabulated tractive-effort curve."""
@@ -93,6 +100,7 @@ def vehicle_traction_force(vehicle: Vehicle, speed: ArrayLike) -> np.ndarray:
     return f
 
 
+@quantities(speed="m/s", grade="dimensionless")
 def vehicle_resistance(vehicle: Vehicle, speed: ArrayLike, grade: ArrayLike = 0.0) -> np.ndarray:
     """FR = Froll + Fair of ``vehicle`` at speed v on grade, N."""
     return rolling_resistance(
@@ -104,6 +112,7 @@ def vehicle_resistance(vehicle: Vehicle, speed: ArrayLike, grade: ArrayLike = 0.
     ) + air_drag(speed, vehicle.drag_coefficient, vehicle.frontal_area, vehicle.air_density)
 
 
+@quantities(speed="m/s", grade="dimensionless")
 def net_force(vehicle: Vehicle, speed: ArrayLike, grade: ArrayLike = 0.0) -> np.ndarray:
     """FT(v) − FR(v) − Fgrav at full traction, N (left side of seed Eq. 2.2)."""
     return (
@@ -150,6 +159,7 @@ def _equilibrium_one(vehicle: Vehicle, grade: float, vmax_search: float) -> floa
     return hi
 
 
+@quantities(grade="dimensionless")
 def equilibrium_speed(
     vehicle: Vehicle,
     grade: ArrayLike = 0.0,
@@ -204,6 +214,7 @@ class ForceDiagram:
         return plots.plot_force_diagram(self, path)
 
 
+@quantities(grades="dimensionless", speeds="m/s")
 def force_diagram(
     vehicle: Vehicle, grades: ArrayLike = (0.0, 0.05, 0.10, 0.18), speeds: ArrayLike | None = None
 ) -> ForceDiagram:
