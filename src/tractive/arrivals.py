@@ -29,6 +29,7 @@ probabilities far below 1e-16 (the survival function is used, not 1 − cdf).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -415,6 +416,7 @@ def overflow_monte_carlo(
     cycles: int = 100_000,
     seed: Seed = None,
     confidence: float = 0.99,
+    progress: Callable[[int, int], None] | None = None,
 ) -> MonteCarloEstimate:
     """Simulated P(n > NB): ``cycles`` independent red periods of length TR (s), each filled by
     arrivals at cumulative exponential headways of rate λ (1/s) (seed §2.6, Figs. 2.21, 2.23).
@@ -423,6 +425,7 @@ def overflow_monte_carlo(
     of columns for all cycles still open (vectorised), and a cycle stops drawing as soon as its
     arrivals pass TR or exceed NB. The interval is the Wilson score interval with
     z = Φ⁻¹((1 + confidence)/2). ``seed``: None, an int or a :class:`numpy.random.Generator`.
+    ``progress(done, total)`` is called after each block of cycles (the CLI's progress bar).
     """
     lam = _scalar(_rate(arrival_rate, "arrival_rate", allow_zero=True), "arrival_rate")
     tr = _scalar(_check_nonnegative(red_time, "red_time", "s"), "red_time")
@@ -456,6 +459,8 @@ def overflow_monte_carlo(
                 open_rows = open_rows[still]
                 drawn += w
             overflows += int(open_rows.size)  # these had `need` arrivals within TR
+            if progress is not None:
+                progress(start + rows, cycles)
     p, lo, hi = _wilson(overflows, cycles, float(conf))
     return MonteCarloEstimate(p, lo, hi, cycles, float(conf))
 

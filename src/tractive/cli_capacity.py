@@ -21,6 +21,7 @@ from tractive.cli_common import (
     emit_json,
     frame_table,
     handle_errors,
+    progress_bar,
     qty,
     qty_list,
     quantity_or_inf,
@@ -32,8 +33,8 @@ MAX_COUNT = 10_000
 """Largest n of the arrivals table (P(n) of a larger n is below any printable number for flows a
 road or stop carries in the intervals one counts)."""
 MAX_MC = 100_000_000
-"""Most red periods of a Monte Carlo estimate (about 10 s on this machine; enough for a
-probability of 1e-6 within about 10 %)."""
+"""Most red periods of a Monte Carlo estimate (about 20-30 s on the 2-core development machine;
+enough for a probability of 1e-6 within about 10 %)."""
 
 capacity_app = typer.Typer(
     help="Line capacity: minimum spacing, Greenshields, bike lanes, rail signalling, signals.",
@@ -453,9 +454,10 @@ def queue_cmd(
             ("buffer length for the target", rep["required_buffer_length_m"], "m"),
         ]
     if monte_carlo > 0:
-        mc = overflow_monte_carlo(
-            lam, tr, int(rep["buffer_vehicles"]), cycles=monte_carlo, seed=seed
-        )
+        with progress_bar("Monte Carlo", monte_carlo) as tick:
+            mc = overflow_monte_carlo(
+                lam, tr, int(rep["buffer_vehicles"]), cycles=monte_carlo, seed=seed, progress=tick
+            )
         rep["monte_carlo"] = {
             "probability": mc.probability,
             "lower": mc.lower,
