@@ -125,7 +125,8 @@ def test_bad_input_exit_2(args, text):
 def test_arrivals_command(tmp_path):
     d = as_json("arrivals", "--flow", "360/h", "--durations", "10s,60s", "--plot", str(tmp_path))
     assert d["mean_headway_s"] == pytest.approx(10.0)
-    assert sum(row["P(n) in 60 s"] for row in d["pmf"]) == pytest.approx(1.0, abs=1e-3)
+    p60 = [row["probability"] for row in d["pmf"] if row["duration_s"] == 60.0]
+    assert sum(p60) == pytest.approx(1.0, abs=1e-3)
     assert all(
         (tmp_path / f).stat().st_size > 5000 for f in ("headway_pdf.png", "arrivals_pmf.png")
     )

@@ -36,6 +36,8 @@ def _describe(
     got = err.get("input")
     ctx = err.get("ctx") or {}
     bound = next(((op, ctx[k]) for k, op in _BOUNDS.items() if k in ctx), None)
+    if bound is not None and isinstance(got, int | float) and not unit:
+        return field, f"must be {bound[0]} {bound[1]:g} (got {got!r})"
     if bound is not None and isinstance(got, int | float) and unit:
         shown = given.get(key, unit)
         lim = convert(float(bound[1]), unit, shown) if shown != unit else float(bound[1])

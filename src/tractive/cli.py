@@ -397,7 +397,8 @@ def cycle(
     check_out_dir(out)
     step = qty(dt, "s", "s", "dt")
     cyc = load_cycle(cycle)
-    _check_run_size(cyc.duration / max(step, 1e-9), out, yes)
+    if step > 0:  # (a step <= 0 is refused by follow_cycle with the allowed range)
+        _check_run_size(cyc.duration / step, out, yes)
     trip = follow_cycle(vehicle, cyc, dt=step)
     _report_trip(trip, out, as_json, "cycle", allow_trace_miss)
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Any
 
+import numpy as np
 import typer
 
 from tractive.cli_common import (
@@ -144,7 +145,7 @@ def greenshields_cmd(
 
     check_out_file(plot, "plot", (".png",))
     vf = qty(free_speed, "km/h", "m/s", "free_speed")
-    rj = qty(jam_density, "1/km", "1/m", "jam_density")
+    rj = qty(jam_density, "veh/km", "1/m", "jam_density")
     cap = greenshields_capacity(vf, rj)
     result: dict[str, Any] = {
         "free_speed_kmh": vf * 3.6,
@@ -323,7 +324,7 @@ def signal_cmd(
     """Signalised approach capacity c = N·s·g/C (HCM), with the seed's quoted HCM numbers."""
     from tractive.flow import signal_capacity, urban_reference_capacities
 
-    s = qty(saturation, "1/h", "1/s", "saturation_flow")
+    s = qty(saturation, "veh/h", "1/s", "saturation_flow")
     g = qty(green, "s", "s", "effective_green")
     c = qty(cycle, "s", "s", "cycle_length")
     count(lanes, "lanes", 1, 20)
@@ -369,7 +370,7 @@ def los_cmd(
     result: dict[str, Any] = {}
     rows: list[tuple[str, Any, str]] = []
     if density is not None:
-        rho = qty(density, "1/km", "1/m", "density")
+        rho = qty(density, "veh/km", "1/m", "density")
         los = str(los_from_density(rho))
         lo, hi = density_range(los)
         result.update(
@@ -435,7 +436,7 @@ def queue_cmd(
     from tractive.arrivals import overflow_monte_carlo, queue_report
 
     check_out_file(plot, "plot", (".png",))
-    lam = qty(flow, "1/h", "1/s", "arrival_rate")
+    lam = qty(flow, "veh/h", "1/s", "flow")
     tr = qty(red, "s", "s", "red_time")
     lb = qty(buffer, "m", "m", "buffer_length")
     lv = qty(vehicle_length, "m", "m", "vehicle_length")
@@ -537,20 +538,27 @@ def arrivals_cmd(
     from tractive.arrivals import headway_mean, headway_variance, poisson_pmf
 
     check_out_dir(plot, "plot")
-    lam = qty(flow, "1/h", "1/s", "arrival_rate")
+    lam = qty(flow, "veh/h", "1/s", "arrival_rate")
     if not lam > 0:
         raise ParameterError("arrival_rate", f"must be > 0 veh/h (got {lam * 3600:g} veh/h)")
     ts = qty_list(durations, "s", "s", "durations", max_items=20)
     count(max_count, "max_count", 0, MAX_COUNT)
     n = list(range(max_count + 1))
-    table = [{"n": k, **{f"P(n) in {t:g} s": float(poisson_pmf(k, lam, t)) for t in ts}} for k in n]
+    pmf = np.asarray(poisson_pmf(np.arange(max_count + 1)[:, None], lam, np.asarray(ts)[None, :]))
+    table = [
+        {"n": k, **{f"P(n) in {t:g} s": float(pmf[k, j]) for j, t in enumerate(ts)}} for k in n
+    ]
     result: dict[str, Any] = {
         "arrival_rate_per_s": lam,
-        "flow_veh_h": lam * 3600,
+        "flow_veh_per_h": lam * 3600,
         "mean_headway_s": float(headway_mean(lam)),
         "headway_variance_s2": float(headway_variance(lam)),
-        "mean_arrivals": {f"{t:g}": lam * t for t in ts},
-        "pmf": table,
+        "durations": [{"duration_s": t, "mean_arrivals": lam * t} for t in ts],
+        "pmf": [
+            {"n": k, "duration_s": t, "probability": float(pmf[k, j])}
+            for k in n
+            for j, t in enumerate(ts)
+        ],
     }
     if plot is not None:
         from tractive.plots.arrivals import plot_arrivals_pmf, plot_headway_pdf

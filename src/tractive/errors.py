@@ -39,7 +39,7 @@ class ParameterError(TractiveError):
         units = "|".join(re.escape(u) for u in forms if u)
 
         def quoted(m: re.Match[str]) -> str:
-            return f"{convert(float(m.group(1)), si_unit, user_unit):.6g} {user_text}"
+            return f"{convert(float(m.group(1)), si_unit, user_unit):.5g} {user_text}"
 
         msg = re.sub(num + r"\s*(?:" + units + r")(?![\w/*^²³])", quoted, self.message)
         msg = re.sub(

@@ -38,10 +38,10 @@ F = TypeVar("F", bound=Callable[..., Any])
 def registry() -> pint.UnitRegistry:
     """The shared pint unit registry (with ``veh``, ``pax``, ``train``, ``bike`` as counts)."""
     ureg: pint.UnitRegistry = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
-    ureg.define("veh = [] = vehicle = vehicles")
-    ureg.define("pax = [] = passenger = passengers")
+    ureg.define("vehicle = [] = veh = vehicles")
+    ureg.define("passenger = [] = pax = passengers")
     ureg.define("train = [] = trains")
-    ureg.define("bike = [] = bikes = bicycle = bicycles")
+    ureg.define("bicycle = [] = bike = bikes = bicycles")
     return ureg
 
 
