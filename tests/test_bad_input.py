@@ -324,7 +324,7 @@ API_CASES = [
     (lambda: arrivals.poisson_pmf(1, "360/h", "-10 s"), "duration", "duration"),
     (lambda: arrivals.overflow_monte_carlo(0.1, 30, 10, cycles=0), "cycles", ">= 1"),
     (lambda: spacing.safe_distance(-1.0, 10.0, 1.0, 3.0, 5.0), "v_follower", ">= 0"),
-    (lambda: spacing.safe_distance(10.0, 10.0, 1.0, 0.0, 5.0), "emergency_deceleration", "(0, inf)"),
+    (lambda: spacing.safe_distance(10.0, 10, 1.0, 0.0, 5.0), "emergency_deceleration", "(0, inf)"),
     (lambda: capacity.min_spacing_flow(10.0, -1.0, 3.0, 5.0, 3.0), "reaction_time", "reaction"),
     (lambda: tv.simulate("tram", "tram-line", dt=-1), "dt", "dt"),
     (lambda: tv.follow_cycle("car", "udds", dt=float("nan")), "dt", "dt"),
