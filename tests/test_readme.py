@@ -24,3 +24,27 @@ def test_readme_python_examples_run(tmp_path, monkeypatch):
     for code in re.findall(r"```python\n(.*?)```", text, re.S):
         exec(compile(code, str(README), "exec"), {"__name__": "readme"})
     assert (tmp_path / "profile.png").exists() and (tmp_path / "forces.png").exists()
+
+
+def test_readme_shell_examples_run(tmp_path, monkeypatch, capsys):
+    """Every ``tractive ...`` line of the README's shell examples runs and exits 0 (lines that
+    name the reader's own files, ``my-...``, are left out)."""
+    import shlex
+
+    import pytest
+
+    from tractive.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    text = README.read_text(encoding="utf-8")
+    lines = [
+        ln.split("#")[0].strip()
+        for block in re.findall(r"```bash\n(.*?)```", text, re.S)
+        for ln in block.splitlines()
+    ]
+    commands = [ln for ln in lines if ln.startswith("tractive ") and "my-" not in ln]
+    assert len(commands) >= 15
+    for cmd in commands:
+        with pytest.raises(SystemExit) as info:
+            main(shlex.split(cmd)[1:])
+        assert info.value.code in (0, None), (cmd, capsys.readouterr().err)
