@@ -247,13 +247,18 @@ def rail_cmd(
     if plot is not None:
         from tractive.plots.capacity import plot_rail_capacity
 
-        plot_rail_capacity(
+        plot_rail_capacity(  # the same arguments as rc: the plot shows the printed numbers
+            vmax,
             ae,
             lt,
-            le,
-            max_speed=max(2 * opt.critical_speed, vmax * 1.2),
+            signalling=signalling,
+            aspects=aspects,
+            sighting_margin=le,
             system_delay=parse_quantity(system_delay, "s", "system_delay"),
             safety_margin=parse_quantity(margin, "m", "margin"),
+            dwell_time=parse_quantity(dwell, "s", "dwell"),
+            acceleration=parse_quantity(acceleration, "m/s**2", "acceleration"),
+            max_speed=max(2 * opt.critical_speed, vmax * 1.2),
             path=str(plot),
         )
     lb = float(block_length(vmax, ae, aspects))

@@ -10,20 +10,13 @@ import numpy as np
 import pandas as pd
 
 from tractive.capacity import (
-    fixed_block_capacity,
     fixed_block_optimum,
     min_spacing_capacity,
     min_spacing_flow,
-    moving_block_headway,
+    rail_line_capacity,
 )
-
-
-def _finish(fig: Any, path: str | None) -> Any:
-    fig.tight_layout()
-    if path is not None:
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-    return fig
+from tractive.errors import ParameterError
+from tractive.plots._style import finish
 
 
 def plot_min_spacing_flow(
@@ -73,56 +66,163 @@ def plot_min_spacing_flow(
     ax.set_xlim(0, line_speed * 3.6)
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right", fontsize=8)
-    return _finish(fig, path)
+    return finish(fig, path)
+
+
+def rail_capacity_curves(
+    line_speeds: Any,
+    emergency_deceleration: float,
+    train_length: float,
+    **rail: Any,
+) -> pd.DataFrame:
+    """:func:`tractive.capacity.rail_line_capacity` at each line speed [m/s] (the numbers that
+    ``tractive capacity rail`` prints): columns ``line_speed_kmh``, ``line_trains_per_h`` (open
+    line), ``station_trains_per_h`` (NaN without dwell), ``trains_per_h`` (the binding one) and
+    ``limited_by``. ``rail`` are the keywords of ``rail_line_capacity``."""
+    rows = []
+    for v in np.asarray(line_speeds, dtype=float).ravel():
+        rc = rail_line_capacity(float(v), emergency_deceleration, train_length, **rail)
+        rows.append(
+            {
+                "line_speed_kmh": v * 3.6,
+                "line_trains_per_h": 3600.0 / rc.line_headway,
+                "station_trains_per_h": 3600.0 / rc.station_headway
+                if rc.station_headway > 0
+                else np.nan,
+                "trains_per_h": rc.trains_per_hour,
+                "limited_by": rc.limited_by,
+            }
+        )
+    return pd.DataFrame(rows)
 
 
 def plot_rail_capacity(
+    line_speed: float,
     emergency_deceleration: float,
     train_length: float,
+    *,
+    signalling: str = "fixed-block",
+    aspects: int = 3,
     sighting_margin: float = 150.0,
-    max_speed: float = 200 / 3.6,
-    system_delay: float = 2.0,
+    system_delay: float = 1.0,
     safety_margin: float = 50.0,
+    dwell_time: float = 0.0,
+    acceleration: float = 1.0,
+    max_speed: float | None = None,
     path: str | None = None,
 ) -> Any:
-    """Rail line capacity [trains/h] over line speed for 3- and 4-aspect fixed block and moving
-    block (seed §2.5.5), with the fixed-block optimum marked."""
-    v = np.linspace(1.0, max_speed, 400)
-    fig, ax = plt.subplots(figsize=(8, 5))
-    for aspects, style in ((3, "-"), (4, "--")):
-        q = (
-            np.asarray(
-                fixed_block_capacity(
-                    v, emergency_deceleration, train_length, sighting_margin, aspects
-                )
-            )
-            * 3600
-        )
-        ax.plot(v * 3.6, q, ls=style, color="k", label=f"fixed block, {aspects} aspects")
-        opt = fixed_block_optimum(emergency_deceleration, train_length, sighting_margin, aspects)
-        if opt.critical_speed <= max_speed:
-            ax.plot([opt.critical_speed_kmh], [opt.capacity_per_hour], "o", color="tab:red")
-            ax.annotate(
-                f"{opt.capacity_per_hour:.0f}/h at {opt.critical_speed_kmh:.0f} km/h",
-                (opt.critical_speed_kmh, opt.capacity_per_hour),
-                xytext=(6, 6),
-                textcoords="offset points",
-                fontsize=8,
-            )
-    qm = 3600 / np.asarray(
-        moving_block_headway(v, emergency_deceleration, train_length, system_delay, safety_margin)
+    """Rail line capacity [trains/h] over line speed [km/h] (seed §2.5.5) for one signalling
+    system, from :func:`tractive.capacity.rail_line_capacity` with the same arguments as
+    ``tractive capacity rail`` — the plot shows the numbers the table prints.
+
+    Drawn: the capacity of the line (``RailCapacity.trains_per_hour``) as a thick curve coloured
+    by the constraint that binds (``gid`` ``"capacity-line"`` where the open line binds,
+    ``"capacity-station"`` where the station does; NaN elsewhere; the speed grid includes
+    ``line_speed``); with ``dwell_time`` > 0 also the open-line capacity 3600/h_line and the
+    station capacity 3600/h_station as thin dashed curves. The chosen line speed is marked with
+    its capacity and binding constraint (as in the title); for fixed block the open-line optimum
+    speed is marked as well.
+    ``max_speed`` [m/s] defaults to the larger of 2 × the fixed-block optimum and 1.2 ×
+    ``line_speed``.
+    """
+    rail: dict[str, Any] = {
+        "signalling": signalling,
+        "aspects": aspects,
+        "sighting_margin": sighting_margin,
+        "system_delay": system_delay,
+        "safety_margin": safety_margin,
+        "dwell_time": dwell_time,
+        "acceleration": acceleration,
+    }
+    chosen = rail_line_capacity(line_speed, emergency_deceleration, train_length, **rail)
+    opt = fixed_block_optimum(emergency_deceleration, train_length, sighting_margin, aspects)
+    if max_speed is None:
+        max_speed = max(2.0 * opt.critical_speed, 1.2 * line_speed)
+    if not (np.isfinite(max_speed) and max_speed > 0):
+        raise ParameterError("max_speed", f"must be finite and > 0 m/s (got {max_speed})")
+    v = np.union1d(np.linspace(0.0, max_speed, 401)[1:], [line_speed])
+    tab = rail_capacity_curves(v, emergency_deceleration, train_length, **rail)
+    x = tab["line_speed_kmh"].to_numpy()
+    q = tab["trains_per_h"].to_numpy()
+    station = dwell_time > 0
+    system = (
+        f"fixed block, {aspects} aspects"
+        if signalling == "fixed-block"
+        else f"moving block (CBTC), delay {system_delay:g} s"
     )
-    ax.plot(v * 3.6, qm, color="tab:green", label=f"moving block (CBTC), delay {system_delay:g} s")
+    fig, ax = plt.subplots(figsize=(9, 5.5))
+    if station:  # without dwell the open-line curve is the capacity curve itself
+        ax.plot(
+            x,
+            tab["line_trains_per_h"],
+            color="k",
+            lw=1.0,
+            ls="--",
+            label="open line: 3600/h_line",
+        )
+        ax.plot(
+            x,
+            tab["station_trains_per_h"],
+            color="tab:orange",
+            lw=1.0,
+            ls="--",
+            label=f"station stop, dwell {dwell_time:g} s: 3600/h_station",
+        )
+    # the binding capacity, coloured by the constraint (masked where the other one binds)
+    by_station = tab["limited_by"].to_numpy() == "station"
+    colors = {"line": "k", "station": "tab:orange"}
+    for name, mask in (("line", ~by_station), ("station", by_station)):
+        if not mask.any():
+            continue
+        # extend each run by one point so that the two colours join
+        shown = mask | np.concatenate([[False], mask[:-1]]) | np.concatenate([mask[1:], [False]])
+        ax.plot(
+            x,
+            np.where(shown, q, np.nan),
+            color=colors[name],
+            lw=3.0,
+            alpha=0.8,
+            label=f"capacity, {'open line' if name == 'line' else 'station'} binds",
+            gid=f"capacity-{name}",
+        )
+    qc, vc = chosen.trains_per_hour, line_speed * 3.6
+    binds = "station (dwell)" if chosen.limited_by == "station" else "open line"
+    ax.plot([vc], [qc], "o", color="tab:red", ms=7, zorder=4)
+    ax.axvline(vc, color="tab:red", lw=0.8, ls=":")
+    ax.text(
+        0.02,
+        0.97,
+        f"● at the line speed {vc:.0f} km/h: {qc:.1f} trains/h\nlimited by {binds}",
+        transform=ax.transAxes,
+        va="top",
+        fontsize=9,
+        color="tab:red",
+        bbox={"facecolor": "white", "edgecolor": "tab:red", "alpha": 0.9},
+    )
+    if signalling == "fixed-block" and opt.critical_speed <= max_speed:
+        ax.plot([opt.critical_speed_kmh], [opt.capacity_per_hour], "s", color="grey", ms=5)
+        ax.annotate(
+            f"open-line optimum {opt.capacity_per_hour:.0f}/h at {opt.critical_speed_kmh:.0f} km/h",
+            (opt.critical_speed_kmh, opt.capacity_per_hour),
+            xytext=(6, 6),
+            textcoords="offset points",
+            fontsize=8,
+            color="dimgrey",
+        )
     ax.set_xlabel("line speed vmax [km/h]")
     ax.set_ylabel("capacity Q [trains/h]")
     ax.set_title(
-        f"Rail line capacity: aE = {emergency_deceleration:g} m/s², LT = {train_length:g} m, "
-        f"LE = {sighting_margin:g} m"
+        f"Rail capacity, {system}: {qc:.1f} trains/h at {vc:.0f} km/h, limited by {binds}\n"
+        f"aE = {emergency_deceleration:g} m/s², LT = {train_length:g} m"
+        + (f", LE = {sighting_margin:g} m" if signalling == "fixed-block" else "")
+        + (f", dwell {dwell_time:g} s, a = {acceleration:g} m/s²" if station else ", no dwell"),
+        fontsize=10,
     )
-    ax.set_ylim(bottom=0)
+    ax.set_xlim(0.0, max_speed * 3.6)
+    ax.set_ylim(0.0, float(np.nanmax(tab["line_trains_per_h"])) * 1.15)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    return _finish(fig, path)
+    ax.legend(fontsize=8, loc="lower right")
+    return finish(fig, path)
 
 
 def plot_modes(table: pd.DataFrame, path: str | None = None) -> Any:
@@ -144,4 +244,4 @@ def plot_modes(table: pd.DataFrame, path: str | None = None) -> Any:
     for ax in (ax1, ax2):
         ax.grid(alpha=0.3, axis="x", which="both")
     fig.suptitle("Theoretical line capacity of transport modes (seed §2.5, §2.7)")
-    return _finish(fig, path)
+    return finish(fig, path)
