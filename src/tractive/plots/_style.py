@@ -40,9 +40,11 @@ def plain_formatter() -> ScalarFormatter:
 
 
 def plain_axes(ax: Any) -> None:
-    """Give each linear axis of ``ax`` a :func:`plain_formatter` (log axes keep theirs)."""
+    """Give each linear axis of ``ax`` that uses the default number formatter a
+    :func:`plain_formatter`; log axes and axes with their own labels (categories, fixed tick
+    labels) keep theirs."""
     for axis in (ax.xaxis, ax.yaxis):
-        if axis.get_scale() == "linear":
+        if axis.get_scale() == "linear" and type(axis.get_major_formatter()) is ScalarFormatter:
             axis.set_major_formatter(plain_formatter())
 
 

@@ -16,14 +16,7 @@ import numpy as np
 
 from tractive import arrivals
 from tractive.errors import ParameterError
-
-
-def _finish(fig: Any, path: str | None) -> Any:
-    fig.tight_layout()
-    if path is not None:
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-    return fig
+from tractive.plots._style import finish
 
 
 def _values(values: float | Sequence[float], field: str) -> list[float]:
@@ -67,7 +60,7 @@ def plot_headway_pdf(
     ax.set_title("Probability density of random headways (seed Fig. 2.21)")
     ax.grid(alpha=0.3)
     ax.legend(loc="upper right", fontsize=9)
-    return _finish(fig, path)
+    return finish(fig, path)
 
 
 def plot_arrivals_pmf(
@@ -100,7 +93,7 @@ def plot_arrivals_pmf(
     )
     ax.grid(alpha=0.3)
     ax.legend(loc="upper right", fontsize=9)
-    return _finish(fig, path)
+    return finish(fig, path)
 
 
 def plot_queue_overflow(
@@ -153,4 +146,4 @@ def plot_queue_overflow(
     )
     ax.grid(alpha=0.3, which="both")
     ax.legend(loc="lower left", fontsize=9)
-    return _finish(fig, path)
+    return finish(fig, path)

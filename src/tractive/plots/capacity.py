@@ -57,6 +57,7 @@ def plot_min_spacing_flow(
     )
     af = "∞" if np.isinf(failure_deceleration) else f"{failure_deceleration:.2f}"
     ax.set_title(
+        "Flow at minimum safe spacing (seed Figs. 2.14, 2.15)\n"
         f"TE = {reaction_time:.2f} s, aE = {emergency_deceleration:.2f} m/s², "
         f"aF = {af} m/s², L = {vehicle_length:g} m"
     )
@@ -226,7 +227,8 @@ def plot_rail_capacity(
 
 
 def plot_modes(table: pd.DataFrame, path: str | None = None) -> Any:
-    """Bar chart of the theoretical capacity of modes, in veh/h and passengers/h (log scale)."""
+    """Bar chart of the theoretical capacity of modes, in veh/h and passengers/h per direction
+    (log scale; each bar labelled with its value)."""
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 5), sharey=True)
     y = np.arange(len(table))
     ax1.barh(y, table["capacity_veh_per_h"], color="tab:blue")
@@ -241,7 +243,14 @@ def plot_modes(table: pd.DataFrame, path: str | None = None) -> Any:
     ax2.set_xscale("log")
     ax2.set_xlabel("capacity [passengers/h per direction]")
     ax2.legend(fontsize=8, loc="lower right")
-    for ax in (ax1, ax2):
+    # log scale: bar lengths are not proportional to the values, so each bar carries its value
+    for ax, cols in ((ax1, ["capacity_veh_per_h"]), (ax2, ["pphpd_full", "pphpd_occupancy"])):
+        for bars in ax.containers:
+            ax.bar_label(bars, fmt="{:,.0f}", fontsize=7, padding=2)
+        values = table[cols].to_numpy(dtype=float)
+        values = values[np.isfinite(values) & (values > 0)]
+        if values.size:  # bars start a full decade below the smallest value, labels fit right
+            ax.set_xlim(10.0 ** np.floor(np.log10(values.min())), values.max() * 4.0)
         ax.grid(alpha=0.3, axis="x", which="both")
     fig.suptitle("Theoretical line capacity of transport modes (seed §2.5, §2.7)")
     return finish(fig, path)

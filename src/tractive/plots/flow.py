@@ -19,16 +19,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from tractive import flow as fl
+from tractive.plots._style import finish
 
 _KMH = 3.6
-
-
-def _finish(fig: Any, path: str | Path | None) -> Any:
-    fig.tight_layout()
-    if path is not None:
-        fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return fig
 
 
 def plot_greenshields(
@@ -84,7 +77,7 @@ def plot_greenshields(
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper right")
-    return _finish(fig, path)
+    return finish(fig, path, close=True)
 
 
 def plot_fundamental_diagrams(
@@ -138,4 +131,4 @@ def plot_fundamental_diagrams(
         f"VF = {free_speed * _KMH:.1f} km/h, ρJ = {fl.per_km(jam_density):.0f} veh/km, "
         f"w = {wave_speed * _KMH:.1f} km/h"
     )
-    return _finish(fig, path)
+    return finish(fig, path, close=True)

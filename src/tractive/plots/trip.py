@@ -12,6 +12,8 @@ from typing import TYPE_CHECKING, Any
 import matplotlib.pyplot as plt
 import numpy as np
 
+from tractive.plots._style import MIN_SPEED_SPAN_KMH, distance_unit, finish
+
 if TYPE_CHECKING:
     from tractive.forces import ForceDiagram
     from tractive.trip import Trip
@@ -23,14 +25,6 @@ PHASE_COLORS = {
     "brake": "#ff9e9e",
     "dwell": "#d0d0d0",
 }
-
-
-def _finish(fig: Any, path: str | None) -> Any:
-    fig.tight_layout()
-    if path is not None:
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-    return fig
 
 
 def _shade_phases(ax: Any, t: np.ndarray, phase: np.ndarray) -> None:
@@ -46,7 +40,8 @@ def _shade_phases(ax: Any, t: np.ndarray, phase: np.ndarray) -> None:
 
 
 def plot_profile(trip: Trip, path: str | None = None) -> Any:
-    """Speed profile v(t) [km/h] and way profile s(t) [m], phases shaded (seed Fig. 2.4)."""
+    """Speed profile v(t) [km/h] and way profile s(t) [m, or km above 3 km], phases shaded
+    (seed Fig. 2.4)."""
     df = trip.to_pandas()
     t = df["time_s"].to_numpy()
     phase = df["phase"].astype(str).to_numpy()
@@ -77,7 +72,7 @@ def plot_profile(trip: Trip, path: str | None = None) -> Any:
                 ms=4,
                 label="cannot follow",
             )
-    ax1.set_ylabel("v [km/h]")
+    ax1.set_ylabel("speed v [km/h]")
     title = trip.route.name if trip.route is not None else (trip.cycle.name if trip.cycle else "")
     ax1.set_title(f"Speed and way profile: {trip.vehicle.name} on {title}")
     handles, labels = ax1.get_legend_handles_labels()
@@ -87,17 +82,28 @@ def plot_profile(trip: Trip, path: str | None = None) -> Any:
     handles += [Patch(color=PHASE_COLORS[p], alpha=0.5) for p in present]
     labels += present
     ax1.legend(handles, labels, loc="upper right", fontsize=8, ncol=2)
-    ax1.set_ylim(bottom=min(0.0, float(df["speed_kmh"].min())) - 1)
+    top = float(np.nanmax(df["speed_kmh"].to_numpy())) if len(df) else 0.0
+    if trip.kind == "route":
+        limits = df["speed_limit_mps"].to_numpy() * 3.6
+        top = max(top, float(np.nanmax(np.where(np.isfinite(limits), limits, np.nan))))
+    ax1.set_ylim(  # headroom for the legend above the curves; at least 5 km/h of span
+        min(0.0, float(df["speed_kmh"].min())) - 1, max(top, MIN_SPEED_SPAN_KMH) * 1.35
+    )
     ax1.grid(alpha=0.3)
     _shade_phases(ax2, t, phase)
-    ax2.plot(t, df["position_m"], color="k", lw=1.4)
+    x = df["position_m"].to_numpy()
+    extent = float(np.nanmax(np.abs(x))) if x.size else 0.0
+    if trip.route is not None:
+        extent = max(extent, trip.route.length)
+    k, unit = distance_unit(extent)
+    ax2.plot(t, x * k, color="k", lw=1.4)
     if trip.route is not None:
         for sp in trip.route.stop_positions:
-            ax2.axhline(sp, color="grey", lw=0.5, ls=":")
-    ax2.set_xlabel("t [s]")
-    ax2.set_ylabel("s [m]")
+            ax2.axhline(sp * k, color="grey", lw=0.5, ls=":")
+    ax2.set_xlabel("time t [s]")
+    ax2.set_ylabel(f"way s [{unit}]")
     ax2.grid(alpha=0.3)
-    return _finish(fig, path)
+    return finish(fig, path)
 
 
 def plot_energy(trip: Trip, path: str | None = None) -> Any:
@@ -121,7 +127,7 @@ def plot_energy(trip: Trip, path: str | None = None) -> Any:
         if np.any(np.abs(y) > 0):
             ax.plot(t, y, label=label, color=color, ls=ls, lw=1.4)
     ax.axhline(0, color="k", lw=0.6)
-    ax.set_xlabel("t [s]")
+    ax.set_xlabel("time t [s]")
     ax.set_ylabel("cumulative energy [kWh]")
     lg = trip.ledger
     ax.set_title(
@@ -130,7 +136,7 @@ def plot_energy(trip: Trip, path: str | None = None) -> Any:
     )
     ax.legend(loc="upper left", fontsize=8)
     ax.grid(alpha=0.3)
-    return _finish(fig, path)
+    return finish(fig, path)
 
 
 def plot_force_diagram(diagram: ForceDiagram, path: str | None = None) -> Any:
@@ -169,9 +175,9 @@ def plot_force_diagram(diagram: ForceDiagram, path: str | None = None) -> Any:
     ax.axvline(diagram.vehicle.line_speed * 3.6, color="grey", ls=":", lw=1, label="line speed VL")
     top = float(np.nanmax(first["traction_force_n"])) / 1000
     ax.set_ylim(0, top * 1.15)
-    ax.set_xlabel("v [km/h]")
+    ax.set_xlabel("speed v [km/h]")
     ax.set_ylabel("force [kN]")
     ax.set_title(f"Force diagram: {diagram.vehicle.name}")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    return _finish(fig, path)
+    return finish(fig, path)
