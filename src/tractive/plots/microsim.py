@@ -101,7 +101,7 @@ def plot_time_space(
         lo, hi, uniform = speed_range(v)
         if uniform:  # one colour, exactly: every segment gets the centre of the scale
             v = np.full_like(v, 0.5 * (lo + hi))
-            note = f"; {speed_note(np.concatenate(speeds))}, one colour"
+            note = f"\n{speed_note(np.concatenate(speeds))}: drawn in one colour"
         lc = LineCollection(
             list(np.concatenate(segments)),
             cmap="viridis",
@@ -152,7 +152,7 @@ def plot_time_space(
         )
     drawn = f"; every {_ordinal(every)} drawn" if every > 1 else ""
     ax.set_title(
-        f"Time–space diagram: {sc.name} ({int(len(result.vehicles))} vehicles{drawn}{note})"
+        f"Time–space diagram: {sc.name} ({int(len(result.vehicles))} vehicles{drawn}){note}"
     )
     return finish(fig, path)
 
@@ -164,18 +164,17 @@ def plot_detectors(result: SimResult, path: str | None = None) -> Any:
     det = result.detectors
     iv = result.scenario.interval
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
-    for pos, g in det.groupby("detector"):
+    styles = ("-", "--", ":", "-.")  # equal series of two detectors stay visible
+    for k, (pos, g) in enumerate(det.groupby("detector")):
         start = g["interval_start_s"].to_numpy()
-        label = f"detector at {format_distance(float(pos))}"
+        kw = {"label": f"detector at {format_distance(float(pos))}", "ls": styles[k % 4]}
         edges = np.append(start, start[-1] + iv)
         if np.allclose(np.diff(edges), iv):
-            ax1.stairs(g["flow_veh_h"].to_numpy(), edges, lw=1.4, label=label)
-            ax2.stairs(
-                g["time_mean_speed_kmh"].to_numpy(), edges, baseline=None, lw=1.4, label=label
-            )
+            ax1.stairs(g["flow_veh_h"].to_numpy(), edges, baseline=None, lw=1.6, **kw)
+            ax2.stairs(g["time_mean_speed_kmh"].to_numpy(), edges, baseline=None, lw=1.6, **kw)
         else:  # intervals with gaps: one marker per interval centre
-            ax1.plot(start + 0.5 * iv, g["flow_veh_h"], "o-", ms=3, label=label)
-            ax2.plot(start + 0.5 * iv, g["time_mean_speed_kmh"], "o-", ms=3, label=label)
+            ax1.plot(start + 0.5 * iv, g["flow_veh_h"], marker="o", ms=3, **kw)
+            ax2.plot(start + 0.5 * iv, g["time_mean_speed_kmh"], marker="o", ms=3, **kw)
     title = f"Point detectors: {result.scenario.name} (interval {iv:g} s)"
     if len(det):
         speeds = det["time_mean_speed_kmh"].to_numpy(dtype=float)
@@ -183,7 +182,7 @@ def plot_detectors(result: SimResult, path: str | None = None) -> Any:
         pad = 0.05 * (hi - lo)
         ax2.set_ylim(max(lo - pad, 0.0) if lo >= 0 else lo - pad, hi + pad)
         if uniform:
-            title += f"; {speed_note(speeds)} at every detector"
+            title += f"\n{speed_note(speeds)} at every detector"
         ax1.set_ylim(bottom=0.0)
     ax2.set_xlim(0.0, result.scenario.duration)
     ax1.set_ylabel("flow q [veh/h]")
