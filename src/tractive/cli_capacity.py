@@ -253,6 +253,10 @@ def rail_cmd(
     lt = qty(train_length, "m", "m", "train_length")
     le = qty(sighting_margin, "m", "m", "sighting_margin")
     count(train_capacity, "train_capacity", 0, 100_000)
+    delay = qty(system_delay, "s", "s", "system_delay")
+    safety = qty(margin, "m", "m", "margin")
+    dwell_s = qty(dwell, "s", "s", "dwell")
+    acc = qty(acceleration, "m/s**2", "m/s**2", "acceleration")
     count(aspects, "aspects", 2, 10)
     rc = rail_line_capacity(
         vmax,
@@ -261,23 +265,28 @@ def rail_cmd(
         signalling=signalling,
         aspects=aspects,
         sighting_margin=le,
-        system_delay=qty(system_delay, "s", "s", "system_delay"),
-        safety_margin=qty(margin, "m", "m", "margin"),
-        dwell_time=qty(dwell, "s", "s", "dwell"),
-        acceleration=qty(acceleration, "m/s**2", "m/s**2", "acceleration"),
+        system_delay=delay,
+        safety_margin=safety,
+        dwell_time=dwell_s,
+        acceleration=acc,
         train_capacity=train_capacity,
     )
     opt = fixed_block_optimum(ae, lt, le, aspects)
     if plot is not None:
         from tractive.plots.capacity import plot_rail_capacity
 
-        plot_rail_capacity(
+        plot_rail_capacity(  # the same arguments as rc: the plot shows the printed numbers
+            vmax,
             ae,
             lt,
-            le,
+            signalling=signalling,
+            aspects=aspects,
+            sighting_margin=le,
+            system_delay=delay,
+            safety_margin=safety,
+            dwell_time=dwell_s,
+            acceleration=acc,
             max_speed=max(2 * opt.critical_speed, vmax * 1.2),
-            system_delay=qty(system_delay, "s", "s", "system_delay"),
-            safety_margin=qty(margin, "m", "m", "margin"),
             path=str(plot),
         )
     lb = float(block_length(vmax, ae, aspects))
