@@ -113,21 +113,16 @@ def test_kinetic_energy_is_zero_at_the_end_and_balance_closes(demo: T.Trip) -> N
 
 
 @pytest.mark.parametrize("dt", [0.2, 0.1, 0.05, 0.02])
-def test_potential_energy_matches_route_elevation_within_step_bound(
-    dt: float, demo_route: T.Route
-) -> None:
-    """Reference: WP = Mtot·g·h(Stot), h from Route.elevation_at (seed §2.4.1). The kernel holds
-    the grade of the segment where a step starts for the whole step, so a step that crosses a
-    grade change books at most v·dt metres at the old grade: |ΔWP| ≤ Mtot·g·Σ|Δ sin α|·vmax·dt,
-    a bound that shrinks with dt. Measured height errors: 0.031/0.070/0.0058/0.0036 m at
-    dt = 0.2/0.1/0.05/0.02 s against bounds of 0.85/0.42/0.21/0.085 m (2.24 m of climb)."""
+def test_potential_energy_matches_route_elevation(dt: float, demo_route: T.Route) -> None:
+    """Reference: WP = Mtot·g·h(Stot), h from Route.elevation_at (seed §2.4.1), to rounding at
+    any dt: a step that crosses a grade change holds the effective gravity force Mtot·g·Δh/ds.
+    (Before issue 8 the start segment's grade was held over such a step, and this test only
+    bounded the error by Mtot·g·Σ|Δ sin α|·vmax·dt.)"""
     trip = T.simulate("electric-bus", demo_route, dt)
-    h_end = float(demo_route.elevation_at(demo_route.length))
+    h_end = float(demo_route.elevation_at(trip.distance))
     mg = trip.vehicle.total_mass * G
-    sin_a = demo_route.grades / np.sqrt(1.0 + demo_route.grades**2)
-    bound = np.abs(np.diff(sin_a)).sum() * trip.max_speed * dt
-    assert abs(trip.ledger.potential_energy - mg * h_end) <= mg * bound
-    assert abs(trip.state[K.S_H] - h_end) <= bound
+    assert trip.ledger.potential_energy == pytest.approx(mg * h_end, rel=1e-9)
+    assert trip.state[K.S_H] == pytest.approx(h_end, rel=1e-9)
 
 
 # ---- stops, dwell, limits, jerk --------------------------------------------------------------
@@ -192,8 +187,9 @@ def _jerk_exceptions(df: pd.DataFrame, veh: T.Vehicle) -> dict[str, np.ndarray]:
         # the last step before the target speed is cut to land on it; the next step is a = 0
         "reaching the target speed": at_limit | prev(at_limit),
         # the gravity force changes stepwise at a grade change (the traction cannot follow when
-        # it is at its power limit)
-        "grade change": grade != prev(grade),
+        # it is at its power limit): in the step that crosses it (effective gravity, recorded
+        # with the old grade) and the step after it
+        "grade change": (grade != prev(grade)) | (grade != np.r_[grade[1:], grade[-1]]),
         # more than 1.25x the service deceleration needed: no jerk limit (kernel docstring (b))
         "hard braking": (a < -1.25 * veh.service_deceleration)
         | (prev(a) < -1.25 * veh.service_deceleration),

@@ -17,6 +17,11 @@ resistances gives ``v² = v0² + 2·ηT·P·t/ME`` exactly, and v = 0 is never s
 
 A step that would reverse the speed is shortened so that the vehicle stops exactly (v = 0).
 
+Gravity (seed §2.2.1, §2.4.1): grade = tan α, position s is the distance along the line and the
+elevation is h(s) = ∫ sin α ds, so Fgrav = Mtot·g·sin α. A step that crosses a grade change holds
+the effective force Mtot·g·Δh/ds (:func:`graded_step`), so the booked potential energy is
+Mtot·g·(h_end − h_start) at any dt.
+
 Everything here is plain numeric Python compiled by numba (``cache=True``). Loading this file
 under a module name ending in ``_reference`` (see :mod:`tractive.reference`) gives the same
 code uncompiled: the pure-Python reference the tests compare against.
@@ -83,7 +88,7 @@ S_STOPERR = 13  # largest |stop position error|, m
 S_STALLPOS = 14
 S_COASTING = 15
 S_V0 = 16  # speed at start, m/s
-S_H = 17  # elevation gain so far, m
+S_H = 17  # elevation gained so far, m (h − h_start)
 NSTATE = 18
 
 STATUS_OK = 0
@@ -99,7 +104,7 @@ L_AIR = 3
 L_BRAKE = 4  # WB, friction brakes, J
 L_EBRAKE = 5  # electric (regenerative) braking at the wheel, J
 L_REGEN = 6  # Wrec = ηrec·electric braking, J
-L_GRAV = 7  # work against gravity = potential energy gained, J
+L_GRAV = 7  # work against gravity = potential energy Mtot·g·Δh, J
 L_AUX = 8  # Waux, J
 NLEDGER = 9
 
@@ -240,6 +245,209 @@ def physics_step(
     else:
         ds = 0.5 * (v0 + v1) * dtu
     return v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, False
+
+
+# ---- gravity over a step that crosses a grade change (seed §2.4.1: WP = Mtot·g·Δh) ----------
+@njit(cache=True, inline="always")
+def _pos_at(tau, v0, v1, dtu, ds, euler):
+    """Distance covered tau seconds into a step (constant acceleration up to dtu, then rest)."""
+    if tau >= dtu:
+        return ds
+    if euler:
+        return v0 * tau
+    return v0 * tau + 0.5 * (v1 - v0) / dtu * tau * tau
+
+
+@njit(cache=True)
+def elevation_gain(by_time, x0, knots, sines, ig, length, ring, v0, v1, dtu, ds, euler):
+    """Elevation gained over one step, m: ∫ sin α ds over the distance covered.
+
+    ``by_time`` False (routes): segment j of constant sin α starts at position ``knots[j]`` (m);
+    the step covers [x0, x0 + ds] and starts in segment ``ig``; the last segment ends at
+    ``length`` on a ring (then the line repeats) and extends for ever otherwise.
+    ``by_time`` True (drive cycles): segment j starts at time ``knots[j]`` (s); the step starts
+    at time x0 and the distance covered by time x0 + τ is that of constant acceleration from
+    v0 to v1 over dtu (mean-speed scheme; ``euler``: speed v0), at rest afterwards.
+    """
+    n = knots.shape[0]
+    j = ig
+    off = 0.0
+    a = x0
+    d_a = 0.0
+    dh = 0.0
+    while True:
+        if j + 1 < n:
+            end = knots[j + 1] + off
+        elif ring:
+            end = length + off
+        else:
+            end = np.inf
+        if by_time:
+            d_end = _pos_at(end - x0, v0, v1, dtu, ds, euler)
+        else:
+            d_end = end - x0
+        if d_end >= ds:
+            dh += sines[j] * (ds - d_a)
+            return dh
+        dh += sines[j] * (d_end - d_a)
+        d_a = d_end
+        a = end
+        j += 1
+        if j >= n:
+            j = 0
+            off += length
+        if by_time and a > x0 + dtu:
+            return dh
+
+
+@njit(cache=True)
+def _sine_range(x_end, knots, sines, ig, length, ring):
+    """Smallest and largest sin α of the segments from ``ig`` up to position (or time) x_end."""
+    n = knots.shape[0]
+    lo = sines[ig]
+    hi = lo
+    j = ig
+    off = 0.0
+    while True:
+        if j + 1 < n:
+            end = knots[j + 1] + off
+        elif ring:
+            end = length + off
+        else:
+            return lo, hi
+        if end >= x_end:
+            return lo, hi
+        j += 1
+        if j >= n:
+            j = 0
+            off += length
+        lo = min(lo, sines[j])
+        hi = max(hi, sines[j])
+
+
+@njit(cache=True)
+def graded_step(
+    p,
+    stage_v,
+    stage_eta,
+    nstage,
+    curve_v,
+    curve_f,
+    ncurve,
+    v0,
+    a_dem,
+    coast,
+    cosa,
+    dt,
+    by_time,
+    x0,
+    knots,
+    sines,
+    ig,
+    length,
+    ring,
+):
+    """:func:`physics_step` for a step that crosses a grade change (sin α not constant over it).
+
+    The gravity force held over the step is the effective one, Fgrav = Mtot·g·Δh/ds, with Δh the
+    elevation actually gained over the distance ds covered (:func:`elevation_gain`). ds depends
+    on Fgrav, so Fgrav/(Mtot·g) = σ is the root of Φ(σ) = Δh(ds(σ))/ds(σ) = σ: first by
+    fixed-point iteration (exact after one iteration whenever the demand is met, since ds then
+    does not depend on gravity), else by the Illinois method on the bracket of the smallest and
+    largest sin α within reach (ds falls as σ rises, so Φ − σ changes sign on it). Rolling
+    resistance keeps the cos α of the segment where the step starts.
+
+    Returns the tuple of :func:`physics_step` followed by Δh (m); Fgrav·ds = Mtot·g·Δh to
+    rounding, so the ledger's potential energy is Mtot·g·(h_end − h_start) and the energy
+    balance still closes exactly.
+    """
+    euler = p[P_EULER] > 0.5
+    sig = sines[ig]
+    r = physics_step(
+        p, stage_v, stage_eta, nstage, curve_v, curve_f, ncurve, v0, a_dem, coast, cosa, sig, dt
+    )
+    tol = 1e-15
+    for _ in range(4):
+        if r[1] <= 0.0:
+            return r + (0.0,)  # noqa: RUF005 (numba)
+        dh = elevation_gain(
+            by_time, x0, knots, sines, ig, length, ring, v0, r[0], r[2], r[1], euler
+        )
+        phi = dh / r[1]
+        if abs(phi - sig) <= tol:
+            return r + (dh,)  # noqa: RUF005 (numba)
+        sig = phi
+        r = physics_step(
+            p, stage_v, stage_eta, nstage, curve_v, curve_f, ncurve, v0, a_dem, coast, cosa, sig, dt
+        )
+    # bracket: the segments within reach at the smallest sin α (the farthest step)
+    lo = sines[ig]
+    hi = lo
+    while True:
+        rl = physics_step(
+            p, stage_v, stage_eta, nstage, curve_v, curve_f, ncurve, v0, a_dem, coast, cosa, lo, dt
+        )
+        x_end = x0 + (dt if by_time else rl[1])
+        lo2, hi2 = _sine_range(x_end, knots, sines, ig, length, ring)
+        hi = max(hi, hi2)
+        if lo2 >= lo:
+            break
+        lo = lo2
+    # Illinois (regula falsi) on g(σ) = Φ(σ) − σ, g(lo) >= 0 >= g(hi)
+    a = lo
+    b = hi
+    ga = 0.0
+    gb = 0.0
+    for side in range(2):
+        s_ = a if side == 0 else b
+        rr = physics_step(
+            p, stage_v, stage_eta, nstage, curve_v, curve_f, ncurve, v0, a_dem, coast, cosa, s_, dt
+        )
+        if rr[1] <= 0.0:
+            gg = 0.0
+        else:
+            dhh = elevation_gain(
+                by_time, x0, knots, sines, ig, length, ring, v0, rr[0], rr[2], rr[1], euler
+            )
+            gg = dhh / rr[1] - s_
+        if side == 0:
+            ga = gg
+        else:
+            gb = gg
+    last = 0
+    sig = a
+    for _ in range(200):
+        if ga == gb:
+            sig = 0.5 * (a + b)
+        else:
+            sig = b - gb * (b - a) / (gb - ga)
+            if not (a <= sig <= b):
+                sig = 0.5 * (a + b)
+        r = physics_step(
+            p, stage_v, stage_eta, nstage, curve_v, curve_f, ncurve, v0, a_dem, coast, cosa, sig, dt
+        )
+        if r[1] <= 0.0:
+            return r + (0.0,)  # noqa: RUF005 (numba)
+        dh = elevation_gain(
+            by_time, x0, knots, sines, ig, length, ring, v0, r[0], r[2], r[1], euler
+        )
+        g = dh / r[1] - sig
+        if abs(g) <= tol or b - a <= tol:
+            break
+        if g > 0.0:
+            a = sig
+            ga = g
+            if last == 1:
+                gb *= 0.5
+            last = 1
+        else:
+            b = sig
+            gb = g
+            if last == -1:
+                ga *= 0.5
+            last = -1
+    # book the work of the force used, and the elevation actually gained
+    return r + (dh,)  # noqa: RUF005 (numba)
 
 
 @njit(cache=True, inline="always")
@@ -409,6 +617,7 @@ def route_run(
     grade = grade_val[ig]
     cosa = 1.0 / math.sqrt(1.0 + grade * grade)
     sina = grade * cosa
+    gsin = grade_val / np.sqrt(1.0 + grade_val * grade_val)
     eta0 = transmission_eta(stage_v, stage_eta, nstage, 0.0)
     k = 0
     while k < max_steps and not done:
@@ -590,6 +799,31 @@ def route_run(
             sina,
             dt,
         )
+        crossing = ig + 1 < ng and s + ds > grade_pos[ig + 1]
+        dh = 0.0
+        if crossing:
+            # the step crosses a grade change: hold the effective gravity force Mtot·g·Δh/ds
+            v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, stalled, dh = graded_step(
+                p,
+                stage_v,
+                stage_eta,
+                nstage,
+                curve_v,
+                curve_f,
+                ncurve,
+                v,
+                a_cmd,
+                coast,
+                cosa,
+                dt,
+                False,
+                s,
+                grade_pos,
+                gsin,
+                ig,
+                0.0,
+                False,
+            )
         if stalled:
             status = STATUS_STALLED
             stallpos = s
@@ -634,7 +868,7 @@ def route_run(
         _book(p, ledger, acc, phase, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta)
         t += dtu
         s += ds
-        h += ds * sina
+        h += dh if crossing else ds * sina
         if record:
             _write(
                 rec,
@@ -730,6 +964,12 @@ def cycle_run(
     """
     n = cyc_t.shape[0]
     t_end = cyc_t[n - 1]
+    csin = cyc_grade / np.sqrt(1.0 + cyc_grade * cyc_grade)
+    graded = False
+    for i in range(1, n):
+        if cyc_grade[i] != cyc_grade[0]:
+            graded = True
+            break
     k = 0
     while k < max_steps and st[S_DONE] < 0.5:
         t = st[S_T]
@@ -761,6 +1001,31 @@ def cycle_run(
         v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, _stalled = physics_step(
             p, stage_v, stage_eta, nstage, curve_v, curve_f, ncurve, v, a_cmd, False, cosa, sina, h
         )
+        crossing = graded and ig + 1 < n and cyc_t[ig + 1] < t1
+        dh = 0.0
+        if crossing:
+            # the step crosses a sample with another grade: effective gravity Mtot·g·Δh/ds
+            v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, _stalled, dh = graded_step(
+                p,
+                stage_v,
+                stage_eta,
+                nstage,
+                curve_v,
+                curve_f,
+                ncurve,
+                v,
+                a_cmd,
+                False,
+                cosa,
+                h,
+                True,
+                t,
+                cyc_t,
+                csin,
+                ig,
+                0.0,
+                False,
+            )
         if dtu < h:
             # stopped inside the step: stay at rest for the rest of it
             dtu = h
@@ -782,7 +1047,7 @@ def cycle_run(
         st[S_T] = t1
         st[S_S] = s + ds
         st[S_V] = v1
-        st[S_H] += ds * sina
+        st[S_H] += dh if crossing else ds * sina
         st[S_A] = a
         if v1 > st[S_VMAX]:
             st[S_VMAX] = v1
