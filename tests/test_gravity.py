@@ -176,3 +176,60 @@ def test_cycle_with_grades_books_mtot_g_dh(dt: float) -> None:
     assert trip.ledger.relative_residual <= 1e-9
     row = T.follow_cycle_many(["car"], cyc, dt).iloc[0]
     assert row["potential_energy_kwh"] * 3.6e6 == pytest.approx(mg * h, rel=1e-9, abs=1e-9 * mg)
+
+
+def _micro_elevation(route: T.Route, x: np.ndarray, ring: bool) -> np.ndarray:
+    """h(x) from the route's profile: on a ring the line repeats (each lap adds h(L)); on an
+    open line the first grade goes on behind the origin and the last beyond the end."""
+    length = route.length
+    sines = route.grades / np.sqrt(1.0 + route.grades**2)
+    if ring:
+        laps = np.floor(x / length)
+        return laps * route.elevation_at(length) + route.elevation_at(x - laps * length)
+    return (
+        route.elevation_at(np.clip(x, 0.0, length))
+        + sines[0] * np.minimum(x, 0.0)
+        + sines[-1] * np.maximum(x - length, 0.0)
+    )
+
+
+@pytest.mark.parametrize("ring", [False, True])
+@pytest.mark.parametrize("dt", [0.5, 0.1])
+def test_microsimulation_books_mtot_g_dh(ring: bool, dt: float) -> None:
+    """Reference: Mtot·g·(h(x_end) − h(x_start)) per vehicle, h from the route's elevation
+    profile and x_start the documented platoon placement (10 m gaps behind the origin; evenly
+    spaced on a ring); the balance closes to 1e-9 per vehicle."""
+    from tractive import microsim as ms
+
+    route = T.Route(
+        length=2000.0,
+        grade_positions=[0.0, 300.0, 303.0, 900.0, 1400.0],
+        grades=[0.02, -0.04, 0.05, -0.03, 0.01],
+        limit_positions=[0.0],
+        speed_limits=[14.0],
+        stop_positions=[0.0, 2000.0],
+        dwell_times=[0.0, 0.0],
+    )
+    car = T.preset("car")
+    n = 6
+    sc = ms.Scenario(
+        route=route,
+        classes=(ms.VehicleClass("car", car, law="driver"),),
+        demand=ms.Demand(kind="platoon", vehicles=n, initial_speed=12.0, initial_gap=10.0),
+        duration=300.0,
+        dt=dt,
+        ring=ring,
+        lights=(ms.TrafficLight(1000.0, 30.0, 30.0),),
+    )
+    veh = ms.run(sc).vehicles
+    if ring:
+        x0 = -route.length / n * np.arange(n)
+    else:
+        x0 = -(car.vehicle_length + 10.0) * np.arange(n)
+        x0 -= x0[-1]
+    mg = car.total_mass * G
+    x1 = veh["position_m"].to_numpy()
+    dh = _micro_elevation(route, x1, ring) - _micro_elevation(route, x0, ring)
+    wp = veh["potential_energy_kwh"].to_numpy() * 3.6e6
+    np.testing.assert_allclose(wp, mg * dh, rtol=0, atol=1e-9 * mg * 100)
+    assert veh["relative_balance_residual"].max() <= 1e-9

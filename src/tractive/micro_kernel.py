@@ -50,6 +50,7 @@ else:
     from tractive import kernel as _K
 
 physics_step = _K.physics_step
+graded_step = _K.graded_step
 
 FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
 """LLVM fast-math flags of the micro kernel: reassociation and reciprocals (results change in the
@@ -491,6 +492,13 @@ def _update_one(
         grade_sin[gi],
         dt,
     )
+    ng = grade_pos.shape[0]
+    if ng > 1 and s_loc + ds > (grade_pos[gi + 1] if gi + 1 < ng else (length if ring else np.inf)):
+        # the step crosses a grade change: effective gravity Mtot·g·Δh/ds (WP = Mtot·g·Δh)
+        v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, _stalled, _dh = graded_step(
+            p, sv[c], se[c], ns_c, cv[c], cf[c], nc_c, v, a_cmd, False, grade_cos[gi], dt,
+            False, s_loc, grade_pos, grade_sin, gi, length, ring,
+        )  # fmt: skip
     _book(p, ledger, i, ds, dtu, dt, ft, fb, feb, froll, fair, fgrav, eta)
     XN[X_X, i] = x + ds
     XN[X_V, i] = v1

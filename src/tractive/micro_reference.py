@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from tractive import forces as F
+from tractive.vehicle import STANDARD_GRAVITY
 
 
 def _class_arrays(classes: Sequence[Any], cls: np.ndarray) -> dict[str, np.ndarray]:
@@ -195,40 +196,83 @@ def driver_step(
             fcap[m] = np.minimum(fcap[m], np.interp(v[m], cv, cf))
         pmax[m] = veh.max_power
     me = p["me"]
-    fres = froll + fair + fgrav
-    f_wheel = me * a_cmd + fres
-    # traction: the force limit, then ηT·Pmax at the mean speed of the step
-    ft = np.where(f_wheel >= 0, np.minimum(f_wheel, fcap), 0.0)
-    pw = eta * pmax
-    v1_force = v + (ft - fres) / me * dt
-    # ME·(v₁² − v₀²) = 2·ηT·P·dt − FR·(v₀ + v₁)·dt
-    bq = fres * dt
-    disc = bq * bq + 4 * me * (me * v * v + 2 * pw * dt - bq * v)
-    v1_power = (-bq + np.sqrt(np.maximum(disc, 0.0))) / (2 * me)
-    over = (ft * 0.5 * (v + v1_force) > pw) & (disc > 0) & (v + v1_power > 0)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        ft = np.where(over, np.minimum(ft, 2 * pw / (v + v1_power)), ft)
-    # brakes: at most ME·aE plus what the resistances do not already brake
-    fbrake = np.where(
-        f_wheel < 0, np.minimum(-f_wheel, me * p["emerg"] + np.maximum(0, -fres)), 0.0
-    )
-    with np.errstate(divide="ignore"):
-        ecap = np.where(v > 0, np.minimum(p["fmax"], pmax / v), p["fmax"])
-    feb = np.where(p["share"] > 0, np.minimum(p["share"] * fbrake, ecap), 0.0)
-    fb = fbrake - feb
-    # standing vehicles stay (brakes hold them); a vehicle that cannot start does not move
-    standing = (v <= 0) & (a_cmd <= 0)
-    stalled = (v <= 0) & (f_wheel >= 0) & (ft <= froll + fgrav)
-    still = standing | stalled
-    acc = (ft - fb - feb - froll - fair - fgrav) / me
-    v1 = v + acc * dt
-    with np.errstate(invalid="ignore", divide="ignore"):
-        dtu = np.where(v1 < 0, -v / acc, dt)
-    v1 = np.maximum(v1, 0.0)
-    ds = 0.5 * (v + v1) * dtu
+
+    def motion(fgrav: np.ndarray) -> tuple[np.ndarray, ...]:
+        """The step with gravity force ``fgrav`` held over it: (v1, ds, FT, FB, FEB, still)."""
+        fres = froll + fair + fgrav
+        f_wheel = me * a_cmd + fres
+        # traction: the force limit, then ηT·Pmax at the mean speed of the step
+        ft = np.where(f_wheel >= 0, np.minimum(f_wheel, fcap), 0.0)
+        pw = eta * pmax
+        v1_force = v + (ft - fres) / me * dt
+        # ME·(v₁² − v₀²) = 2·ηT·P·dt − FR·(v₀ + v₁)·dt
+        bq = fres * dt
+        disc = bq * bq + 4 * me * (me * v * v + 2 * pw * dt - bq * v)
+        v1_power = (-bq + np.sqrt(np.maximum(disc, 0.0))) / (2 * me)
+        over = (ft * 0.5 * (v + v1_force) > pw) & (disc > 0) & (v + v1_power > 0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            ft = np.where(over, np.minimum(ft, 2 * pw / (v + v1_power)), ft)
+        # brakes: at most ME·aE plus what the resistances do not already brake
+        fbrake = np.where(
+            f_wheel < 0, np.minimum(-f_wheel, me * p["emerg"] + np.maximum(0, -fres)), 0.0
+        )
+        with np.errstate(divide="ignore"):
+            ecap = np.where(v > 0, np.minimum(p["fmax"], pmax / v), p["fmax"])
+        feb = np.where(p["share"] > 0, np.minimum(p["share"] * fbrake, ecap), 0.0)
+        fb = fbrake - feb
+        # standing vehicles stay (brakes hold them); a vehicle that cannot start does not move
+        standing = (v <= 0) & (a_cmd <= 0)
+        stalled = (v <= 0) & (f_wheel >= 0) & (ft <= froll + fgrav)
+        still = standing | stalled
+        acc = (ft - fb - feb - froll - fair - fgrav) / me
+        v1 = v + acc * dt
+        with np.errstate(invalid="ignore", divide="ignore"):
+            dtu = np.where(v1 < 0, -v / acc, dt)
+        v1 = np.maximum(v1, 0.0)
+        ds = np.where(still, 0.0, 0.5 * (v + v1) * dtu)
+        return np.where(still, 0.0, v1), ds, ft, fb, feb, still
+
+    v1, ds, ft, fb, feb, still = motion(fgrav)
+    # a step that crosses a grade change holds Mtot·g·Δh/ds (seed §2.4.1: WP = Mtot·g·Δh), Δh
+    # from the route's elevation profile; σ = Δh(ds(σ))/ds(σ) is found by bisection between
+    # the smallest and largest sin α of the route
+    sines = np.asarray(route.grades, dtype=float) / np.sqrt(1.0 + np.asarray(route.grades) ** 2)
+    gpos = np.asarray(route.grade_positions, dtype=float)
+    knot = np.where(gi + 1 < gpos.size, gpos[np.minimum(gi + 1, gpos.size - 1)], np.inf)
+    if ring:
+        knot = np.where(gi + 1 < gpos.size, knot, length)
+    cross = (gpos.size > 1) & (s_loc + ds > knot)
+    if np.any(cross):
+        mg = p["mtot"] * STANDARD_GRAVITY
+
+        def elevation(s: np.ndarray) -> np.ndarray:
+            """h(s) from the route's profile; the first and last grade go on beyond the ends
+            (a ring repeats itself)."""
+            if ring:
+                laps = np.floor(s / length)
+                return laps * route.elevation_at(length) + route.elevation_at(s - laps * length)
+            return (
+                route.elevation_at(np.clip(s, 0.0, length))
+                + sines[0] * np.minimum(s, 0.0)
+                + sines[-1] * np.maximum(s - length, 0.0)
+            )
+
+        def excess(sig: np.ndarray) -> np.ndarray:
+            ds_ = motion(np.where(cross, mg * sig, fgrav))[1]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                phi = (elevation(s_loc + ds_) - elevation(s_loc)) / ds_
+            return np.where(cross & (ds_ > 0), phi - sig, 0.0)
+
+        lo = np.full(n, sines.min())
+        hi = np.full(n, sines.max())
+        for _ in range(100):
+            mid = 0.5 * (lo + hi)
+            up = excess(mid) > 0.0
+            lo = np.where(up, mid, lo)
+            hi = np.where(up, hi, mid)
+        fgrav = np.where(cross, mg * 0.5 * (lo + hi), fgrav)
+        v1, ds, ft, fb, feb, still = motion(fgrav)
     zero = np.zeros(n)
-    ds = np.where(still, 0.0, ds)
-    v1 = np.where(still, 0.0, v1)
     ft, fb, feb, froll, fair = (np.where(still, zero, f) for f in (ft, fb, feb, froll, fair))
     return {
         "x": x + ds,
