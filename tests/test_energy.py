@@ -1,5 +1,6 @@
 """Efficiency chains (seed §2.4.4) and the ledger arithmetic."""
 
+import numpy as np
 import pytest
 
 from tractive.energy import EnergyChain, EnergyLedger, chain_names, energy_chain
@@ -49,3 +50,115 @@ def test_ledger_residual_and_terms():
     assert lg.balance_residual == pytest.approx(10 - (1.2 + 0.5 + 3 + 3 + 2))
     assert lg.largest_term == 10.0
     assert set(lg.as_dict()) >= {"friction_energy", "balance_residual", "kinetic_energy"}
+
+
+# ---- one source of truth (issue 8 item 7) ------------------------------------------------------
+def _urban_bus_without_auxiliaries():  # type: ignore[no-untyped-def]
+    import tractive as T
+
+    return T.preset("urban-bus").replace(auxiliary_power=0.0)
+
+
+def test_well_to_wheel_uses_the_transmission_efficiency_the_physics_used():
+    """Reference: the definitions of seed §2.4.4 applied to the ledger terms, computed here:
+    WV = WM/(ηM·ηSV) + Waux/ηSV − Wrec and ηWTW = ηWTT·WT/WV (no auxiliaries, no regeneration:
+    the tank-to-wheel efficiency is WT/WV). The urban bus has stages 0.6/0.85; its scalar
+    transmission_efficiency 0.8 (what the summary used before) gives another value."""
+    import tractive as T
+
+    bus = _urban_bus_without_auxiliaries()
+    assert bus.transmission_stages and bus.regeneration_share == 0.0
+    trip = T.simulate(bus, "demo-urban", 0.1)
+    lg, c = trip.ledger, trip.chain
+    wv = (
+        lg.motor_energy / (c.motor * c.vehicle_storage)
+        + lg.auxiliary_energy / c.vehicle_storage
+        - lg.regenerated_energy
+    )
+    wtt = c.generation * c.storage * c.distribution
+    s = trip.summary()
+    assert s["well_to_wheel"] == pytest.approx(wtt * lg.traction_energy / wv, rel=1e-12)
+    assert s["tank_to_wheel"] == pytest.approx(lg.traction_energy / wv, rel=1e-12)
+    scalar = wtt * c.vehicle_storage * c.motor * bus.transmission_efficiency
+    assert abs(s["well_to_wheel"] / scalar - 1.0) > 0.01
+    # the effective ηT lies between the stages and is the motoring-weighted mean of the
+    # recorded per-step efficiencies: Σ FT·ds / Σ FT·ds/ηT
+    df = trip.to_pandas()
+    ds = np.diff(df["position_m"].to_numpy(), prepend=0.0)
+    w = df["traction_force_n"].to_numpy() * ds
+    eta_mean = w.sum() / (w / df["transmission_efficiency"].to_numpy()).sum()
+    assert s["transmission_efficiency"] == pytest.approx(eta_mean, rel=1e-9)
+    assert 0.6 < s["transmission_efficiency"] < 0.85
+
+
+def test_batches_and_trips_share_efficiencies_and_ledger_columns():
+    """Reference: the single trip's summary for the same vehicles (urban bus with its 6 kW of
+    auxiliaries, car): the batch row carries the same ledger columns and the same
+    efficiencies, ηWTW = ηWTT·ηSV·ηM·WT/WM."""
+    import tractive as T
+
+    rows = T.simulate_many(["urban-bus", "car"], "demo-urban", 0.1)
+    for i, name in enumerate(["urban-bus", "car"]):
+        trip = T.simulate(name, "demo-urban", 0.1)
+        s = trip.summary()
+        lg, c = trip.ledger, trip.chain
+        wtw = c.well_to_tank * c.vehicle_storage * c.motor * lg.traction_energy / lg.motor_energy
+        assert s["well_to_wheel"] == pytest.approx(wtw, rel=1e-12)
+        for key in [*lg.columns(), "transmission_efficiency", "tank_to_wheel", "well_to_wheel"]:
+            assert key in rows.columns
+            if "residual" in key:  # rounding of two runs (steady cruise taken at once)
+                assert abs(rows[key].iloc[i]) <= 1e-9 * lg.largest_term or key.startswith("rel")
+                assert rows["relative_balance_residual"].iloc[i] <= 1e-9
+            else:
+                assert rows[key].iloc[i] == pytest.approx(s[key], rel=1e-9, abs=1e-12), key
+
+
+def test_derived_vehicle_quantities_have_one_definition():
+    """Reference: the seed's definitions computed here — Mtot = MV + Npax·Mpax + cargo,
+    ME = (1 + λ)·Mtot, force limit = max_tractive_force or 0.25·Mtot·g — for the vehicle
+    properties and for the kernel rows of a batch with and without a given force limit."""
+    import tractive as T
+    from tractive import kernel as K
+    from tractive.trip import DriverOptions, parameter_rows, vehicle_fields
+
+    vs = [T.preset("urban-bus"), T.preset("car"), T.preset("tram").replace(passengers=100)]
+    P = parameter_rows(vehicle_fields(vs), DriverOptions(), len(vs))
+    for v, row in zip(vs, P, strict=True):
+        mtot = v.empty_mass + v.passengers * v.passenger_mass + v.cargo_mass
+        fmax = v.max_tractive_force or 0.25 * mtot * 9.80665
+        assert v.total_mass == pytest.approx(mtot, rel=1e-15)
+        assert v.equivalent_mass == pytest.approx((1 + v.rotating_mass_factor) * mtot, rel=1e-15)
+        assert v.tractive_force_limit == pytest.approx(fmax, rel=1e-15)
+        assert row[K.P_MTOT] == v.total_mass
+        assert row[K.P_ME] == v.equivalent_mass
+        assert row[K.P_FMAX] == v.tractive_force_limit
+
+
+def test_microsimulation_ledger_columns_are_the_trip_ledger_columns():
+    """Reference: a single-vehicle microsimulation of a car on a flat line and the ledger of a
+    trip: the vehicle table carries every ledger column name of a trip summary, and its
+    residual is the EnergyLedger residual of its own columns."""
+    import tractive as T
+    from tractive import microsim as ms
+
+    sc = ms.Scenario(
+        route=T.Route.simple(2000.0, grade=0.01, speed_limit=14.0),
+        classes=(ms.VehicleClass("car", T.preset("car"), law="driver"),),
+        demand=ms.Demand(kind="platoon", vehicles=3, initial_speed=10.0, initial_gap=20.0),
+        duration=100.0,
+        dt=0.5,
+    )
+    veh = ms.run(sc).vehicles
+    trip = T.simulate("car", "demo-urban", 0.5)
+    names = set(trip.ledger.columns())
+    assert names <= set(veh.columns)
+    kwh = 3.6e6
+    resid = veh["traction_energy_kwh"] - (
+        veh["kinetic_energy_kwh"]
+        + veh["potential_energy_kwh"]
+        + veh["rolling_energy_kwh"]
+        + veh["air_energy_kwh"]
+        + veh["brake_energy_kwh"]
+        + veh["electric_brake_energy_kwh"]
+    )
+    np.testing.assert_allclose(veh["balance_residual_j"], resid * kwh, atol=1e-6)

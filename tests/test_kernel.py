@@ -311,7 +311,7 @@ def test_cycle_run_matches_pure_python_reference(dt: float) -> None:
         k = mod.cycle_run(*args, st_, led, acc, rec, True, n)
         out.append((rec[:k], st_, led, acc))
     _assert_same(out[0], out[1])
-    assert out[0][1][K.S_STOPERR] > 0  # some samples infeasible
+    assert out[0][1][K.S_MISSED] > 0  # some samples infeasible
     assert out[0][1][K.S_T] == pytest.approx(ct[-1])
 
 

@@ -39,6 +39,7 @@ SUMMARY_KEYS = {
     "regenerated_energy_kwh", "kinetic_energy_kwh", "potential_energy_kwh",
     "auxiliary_energy_kwh", "balance_residual_j", "relative_balance_residual",
     "tank_energy_kwh", "primary_energy_kwh", "tank_energy_kwh_per_km", "max_stop_error_m",
+    "distance_short_m", "transmission_efficiency", "tank_to_wheel", "well_to_wheel",
 }  # fmt: skip
 
 
@@ -426,3 +427,94 @@ def test_nonpositive_dt_raises_parameter_error(dt: float) -> None:
         T.follow_cycle("electric-bus", "udds", dt)
     with pytest.raises(T.ParameterError, match="dt"):
         T.simulate_many(["electric-bus"], "demo-urban", dt)
+
+
+# ---- honest statuses (issue 8 item 4) ------------------------------------------------------
+def _weak_climber() -> tuple[T.Vehicle, float, float]:
+    """A vehicle without air drag on a 5 % grade: power-limited, its equilibrium speed is
+    v_eq = ηT·P/(Mtot·g·(r0·cos α + sin α)) (seed §2.2.1, FT = ηT·P/v = FR + Fgrav)."""
+    veh = T.Vehicle(
+        name="weak",
+        empty_mass=1000.0,
+        max_power=10e3,
+        transmission_efficiency=0.9,
+        rolling_coefficient=0.01,
+        drag_coefficient=0.0,
+        frontal_area=0.0,
+        line_speed=40.0,
+    )
+    grade = 0.05
+    cos_a = 1.0 / np.sqrt(1.0 + grade**2)
+    v_eq = 0.9 * 10e3 / (1000.0 * G * (0.01 * cos_a + grade * cos_a))
+    return veh, grade, v_eq
+
+
+def test_cycle_above_the_reachable_speed_is_trace_missed_with_computed_deficit() -> None:
+    """Reference: the closed-form equilibrium speed. The trace starts at v_eq and asks for
+    20 m/s from t = 1 s on for 600 s: the vehicle stays at v_eq (full power just balances the
+    resistances), so every one of the 600 steps misses, the largest deficit is 20 − v_eq and the
+    distance short is the trace's trapezoidal distance − 600·v_eq."""
+    veh, grade, v_eq = _weak_climber()
+    t = np.arange(601.0)
+    speed = np.full(t.size, 20.0)
+    speed[0] = v_eq
+    cyc = T.DriveCycle(time=t, speed=speed, grade=np.full(t.size, grade), name="above")
+    trip = T.follow_cycle(veh, cyc, 1.0)
+    s = trip.summary()
+    assert trip.status == s["status"] == "trace-missed"
+    assert s["trace_missed_samples"] == 600 == trip.infeasible_samples
+    assert s["max_speed_deficit_mps"] == pytest.approx(20.0 - v_eq, rel=1e-9)
+    assert s["max_speed_deficit_kmh"] == pytest.approx(3.6 * (20.0 - v_eq), rel=1e-9)
+    short = (0.5 * (v_eq + 20.0) + 599 * 20.0) - 600 * v_eq
+    assert s["distance_short_m"] == pytest.approx(short, rel=1e-9)
+    row = T.follow_cycle_many([veh], cyc, 1.0).iloc[0]
+    assert row["status"] == "trace-missed"
+    assert row["trace_missed_samples"] == 600
+    assert row["max_speed_deficit_mps"] == pytest.approx(20.0 - v_eq, rel=1e-9)
+    assert row["distance_short_m"] == pytest.approx(short, rel=1e-9)
+
+
+def test_cycle_at_the_reachable_speed_is_ok() -> None:
+    """Reference: the same closed form; a trace at v_eq − 0.5 m/s is followed: status ok, no
+    sample missed, no deficit, no distance short (to the trapezoidal distance)."""
+    veh, grade, v_eq = _weak_climber()
+    t = np.arange(301.0)
+    cyc = T.DriveCycle(time=t, speed=np.full(t.size, v_eq - 0.5), grade=np.full(t.size, grade))
+    s = T.follow_cycle(veh, cyc, 1.0).summary()
+    assert s["status"] == "ok" and s["trace_missed_samples"] == 0
+    assert s["max_speed_deficit_mps"] <= 1e-9
+    assert s["distance_short_m"] <= 1e-6 * cyc.distance
+
+
+def test_bicycle_on_us06_is_trace_missed() -> None:
+    """Reference: the issue's case — a bicycle on US06 (up to 129 km/h) misses most samples
+    (513 of 600 when the issue was written); the deficit is at least the cycle's top speed −
+    the bicycle's top speed, the distance short at least the trace distance − top speed ×
+    duration, and the distance short is the trace distance − the distance ridden."""
+    us06 = T.cycle_preset("us06")
+    trip = T.follow_cycle("bicycle", us06, 1.0)
+    s = trip.summary()
+    assert s["status"] == "trace-missed"
+    assert s["trace_missed_samples"] > 0.8 * (us06.time.size - 1)
+    assert s["max_speed_deficit_mps"] >= us06.speed.max() - trip.max_speed - 1e-9
+    assert s["distance_short_m"] >= us06.distance - trip.max_speed * us06.duration
+    assert s["distance_short_m"] == pytest.approx(us06.distance - trip.distance, rel=1e-12)
+
+
+def test_route_trip_that_cannot_keep_its_route_says_how_far_short() -> None:
+    """Reference: the route length. A trip stopped by ``max_time`` ends ``timeout`` with
+    distance_short_m = length − distance; a stalled trip (raise_on_stall=False) ends
+    ``stalled`` that far from the end as its stall position says; a completed trip is 0 short."""
+    rt = T.route_preset("demo-urban")
+    trip = T.simulate("electric-bus", rt, 0.1, max_time=200.0)
+    s = trip.summary()
+    assert s["status"] == "timeout"
+    assert s["distance_short_m"] == pytest.approx(rt.length - trip.distance, rel=1e-12)
+    assert s["distance_short_m"] > 0
+    steep = T.Route.simple(1000.0, grade=0.4)
+    stalled = T.simulate("tram", steep, 0.1, raise_on_stall=False)
+    assert stalled.status == "stalled"
+    assert stalled.summary()["distance_short_m"] == pytest.approx(
+        1000.0 - stalled.state[K.S_STALLPOS], abs=1e-9
+    )
+    assert T.simulate("electric-bus", rt, 0.1).summary()["distance_short_m"] <= 0.1

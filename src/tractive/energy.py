@@ -50,65 +50,147 @@ LEDGER_FIELDS = (
 """Names of the ledger entries, J (see :class:`EnergyLedger`)."""
 
 
+def balance_residual(
+    traction: Any, kinetic: Any, potential: Any, friction: Any, brake: Any, electric_brake: Any
+) -> Any:
+    """Residual of the energy balance of seed §2.4.2, J (scalars or arrays):
+    WT − (ΔWK + ΔWP + WR + WB + WEB). Zero up to rounding with the mean-speed scheme."""
+    return traction - (kinetic + potential + friction + brake + electric_brake)
+
+
+def largest_term(*terms: Any) -> Any:
+    """The largest magnitude among the balance terms, J (the scale of the residual); at least
+    1e-300 so that it can divide."""
+    out: Any = 1e-300
+    for t in terms:
+        out = np.maximum(out, np.abs(np.asarray(t, dtype=float)))
+    return out
+
+
 @dataclass(frozen=True)
 class EnergyLedger:
-    """Energies of one trip or cycle, J (seed §2.4.1). Kinetic and potential are changes
-    between start and end; ``balance_residual`` is WT − (ΔWK + ΔWP + WR + WB + WEB)."""
+    """Energies of one trip or cycle, J (seed §2.4.1), or arrays of them (one per vehicle of a
+    batch or a microsimulation). Kinetic and potential are changes between start and end;
+    ``balance_residual`` is WT − (ΔWK + ΔWP + WR + WB + WEB). This class is the one place where
+    the derived terms, the residual and the term names (:data:`LEDGER_FIELDS`) are defined;
+    trips, batches and the microsimulation all build their tables with :meth:`columns`."""
 
-    motor_energy: float
-    traction_energy: float
-    rolling_energy: float
-    air_energy: float
-    brake_energy: float
-    electric_brake_energy: float
-    regenerated_energy: float
-    translational_kinetic_energy: float
-    rotational_kinetic_energy: float
-    potential_energy: float
-    auxiliary_energy: float
+    motor_energy: Any
+    traction_energy: Any
+    rolling_energy: Any
+    air_energy: Any
+    brake_energy: Any
+    electric_brake_energy: Any
+    regenerated_energy: Any
+    translational_kinetic_energy: Any
+    rotational_kinetic_energy: Any
+    potential_energy: Any
+    auxiliary_energy: Any
+
+    @classmethod
+    def from_kernel(
+        cls,
+        ledger: np.ndarray,
+        equivalent_mass: Any,
+        total_mass: Any,
+        start_speed: Any,
+        end_speed: Any,
+    ) -> EnergyLedger:
+        """From the kernel's ledger slots (``ledger[..., L_*]``: one row of NLEDGER, or an
+        (n, NLEDGER) array), with ΔWK = ½·ME·(v_end² − v_start²) split into the translational
+        part ½·Mtot·(v_end² − v_start²) and the rotational rest."""
+        from tractive import kernel as K
+
+        led = np.asarray(ledger, dtype=float)
+        dv2 = np.asarray(end_speed, dtype=float) ** 2 - np.asarray(start_speed, dtype=float) ** 2
+        mt = np.asarray(total_mass, dtype=float)
+        me = np.asarray(equivalent_mass, dtype=float)
+
+        def out(x: Any) -> Any:
+            return float(x) if np.ndim(x) == 0 else x
+
+        return cls(
+            motor_energy=out(led[..., K.L_MOTOR]),
+            traction_energy=out(led[..., K.L_TRACTION]),
+            rolling_energy=out(led[..., K.L_ROLL]),
+            air_energy=out(led[..., K.L_AIR]),
+            brake_energy=out(led[..., K.L_BRAKE]),
+            electric_brake_energy=out(led[..., K.L_EBRAKE]),
+            regenerated_energy=out(led[..., K.L_REGEN]),
+            translational_kinetic_energy=out(0.5 * mt * dv2),
+            rotational_kinetic_energy=out(0.5 * (me - mt) * dv2),
+            potential_energy=out(led[..., K.L_GRAV]),
+            auxiliary_energy=out(led[..., K.L_AUX]),
+        )
 
     @property
-    def friction_energy(self) -> float:
+    def friction_energy(self) -> Any:
         """WR = rolling + air, J."""
         return self.rolling_energy + self.air_energy
 
     @property
-    def kinetic_energy(self) -> float:
+    def kinetic_energy(self) -> Any:
         """ΔWK = ½·ME·(v_end² − v_start²), J."""
         return self.translational_kinetic_energy + self.rotational_kinetic_energy
 
     @property
-    def balance_residual(self) -> float:
-        """WT − (ΔWK + ΔWP + WR + WB + WEB), J; zero up to rounding with the exact scheme."""
-        return self.traction_energy - (
-            self.kinetic_energy
-            + self.potential_energy
-            + self.friction_energy
-            + self.brake_energy
-            + self.electric_brake_energy
+    def balance_residual(self) -> Any:
+        """WT − (ΔWK + ΔWP + WR + WB + WEB), J (:func:`balance_residual`)."""
+        return balance_residual(
+            self.traction_energy,
+            self.kinetic_energy,
+            self.potential_energy,
+            self.friction_energy,
+            self.brake_energy,
+            self.electric_brake_energy,
         )
 
     @property
-    def largest_term(self) -> float:
+    def largest_term(self) -> Any:
         """The largest magnitude among the balance terms, J (scale of the residual)."""
-        return max(
-            abs(self.traction_energy),
-            abs(self.kinetic_energy),
-            abs(self.potential_energy),
-            abs(self.friction_energy),
-            abs(self.brake_energy),
-            abs(self.electric_brake_energy),
-            1e-300,
+        out = largest_term(
+            self.traction_energy,
+            self.kinetic_energy,
+            self.potential_energy,
+            self.friction_energy,
+            self.brake_energy,
+            self.electric_brake_energy,
         )
+        return float(out) if np.ndim(out) == 0 else out
 
     @property
-    def relative_residual(self) -> float:
+    def relative_residual(self) -> Any:
         """|balance_residual| / largest term."""
-        return abs(self.balance_residual) / self.largest_term
+        out = np.abs(self.balance_residual) / self.largest_term
+        return float(out) if np.ndim(out) == 0 else out
+
+    @property
+    def transmission_efficiency(self) -> Any:
+        """Effective ηT of the trip, WT/WM: the transmission efficiency the physics used,
+        weighted by the motoring energy (stages included); NaN without traction."""
+        with np.errstate(invalid="ignore", divide="ignore"):
+            wm = np.asarray(self.motor_energy, dtype=float)
+            out = np.where(
+                wm > 0, np.asarray(self.traction_energy) / np.where(wm > 0, wm, 1), np.nan
+            )
+        return float(out) if out.ndim == 0 else out
 
     def as_dict(self) -> dict[str, float]:
-        """All ledger entries (including derived ones) in J."""
+        """All ledger entries (including derived ones) in J (a scalar ledger)."""
         return {name: float(getattr(self, name)) for name in LEDGER_FIELDS}
+
+    def columns(self) -> dict[str, Any]:
+        """The ledger as table columns: each energy of :data:`LEDGER_FIELDS` in kWh
+        (``motor_energy_kwh``, ...), ``balance_residual_j`` and ``relative_balance_residual``."""
+        out: dict[str, Any] = {}
+        for name in LEDGER_FIELDS:
+            value = getattr(self, name)
+            if name == "balance_residual":
+                out["balance_residual_j"] = value
+            else:
+                out[f"{name}_kwh"] = value / J_PER_KWH
+        out["relative_balance_residual"] = self.relative_residual
+        return out
 
 
 class EnergyChain(TractiveModel):

@@ -82,19 +82,23 @@ S_IL = 7  # limit segment index
 S_LATCH = 8  # 0 none, 1 braking for the stop, 2 braking for a lower limit
 S_LPOS = 9  # position of the latched braking target, m
 S_DONE = 10
-S_STATUS = 11  # 0 ok, 1 stalled (cannot climb), 2 time limit, 3 overran a stop
+S_STATUS = 11  # STATUS_* below
 S_VMAX = 12
 S_STOPERR = 13  # largest |stop position error|, m
 S_STALLPOS = 14
 S_COASTING = 15
 S_V0 = 16  # speed at start, m/s
 S_H = 17  # elevation gained so far, m (h − h_start)
-NSTATE = 18
+S_MISSED = 18  # cycle: number of steps that ended off the trace (by more than TRACE_TOL)
+S_DEFICIT = 19  # cycle: largest trace speed − vehicle speed at the end of a step, m/s
+NSTATE = 20
 
 STATUS_OK = 0
-STATUS_STALLED = 1
-STATUS_TIMEOUT = 2
-STATUS_OVERRUN = 3
+STATUS_STALLED = 1  # route: cannot climb a grade (cannot start against it)
+STATUS_TIMEOUT = 2  # route: the end not reached within max_time
+STATUS_OVERRUN = 3  # route: stopped more than 0.5 m beyond a stop
+STATUS_TRACE_MISSED = 4  # cycle: at least one step ended off the trace
+TRACE_TOL = 0.01  # m/s: a cycle step is followed when |v − v_trace| <= this at its end
 
 # ---- energy ledger --------------------------------------------------------------------------
 L_TRACTION = 0  # WT, work of traction at the wheel, J
@@ -959,8 +963,10 @@ def cycle_run(
 
     At each step the demanded acceleration is the one that reaches the trace speed at the end of
     the step (trace linearly interpolated); traction and brake limits apply. A step that misses
-    the trace speed by more than 0.01 m/s is flagged (``R_FEAS`` = 0) and the vehicle goes on
-    from the speed it reached. Returns the number of steps taken.
+    the trace speed by more than ``TRACE_TOL`` (0.01 m/s) is flagged (``R_FEAS`` = 0), counted
+    in ``S_MISSED`` and sets the status ``STATUS_TRACE_MISSED``; ``S_DEFICIT`` keeps the largest
+    trace speed − vehicle speed. The vehicle goes on from the speed it reached. Returns the
+    number of steps taken.
     """
     n = cyc_t.shape[0]
     t_end = cyc_t[n - 1]
@@ -1029,9 +1035,12 @@ def cycle_run(
         if dtu < h:
             # stopped inside the step: stay at rest for the rest of it
             dtu = h
-        feas = 1.0 if abs(v1 - vt) <= 0.01 else 0.0
+        feas = 1.0 if abs(v1 - vt) <= TRACE_TOL else 0.0
         if feas < 0.5:
-            st[S_STOPERR] += 1.0  # count of samples the vehicle could not follow
+            st[S_MISSED] += 1.0
+            st[S_STATUS] = STATUS_TRACE_MISSED
+        if vt - v1 > st[S_DEFICIT]:
+            st[S_DEFICIT] = vt - v1
         if v <= 0.0 and v1 <= 0.0:
             phase = PH_DWELL
         elif fb + feb > 0.0:

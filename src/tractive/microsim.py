@@ -12,6 +12,7 @@ Scenario files are TOML (see ``docs/microsim.md`` and ``tractive sim --help``).
 
 from __future__ import annotations
 
+import functools
 import itertools
 import tomllib
 from collections.abc import Callable
@@ -24,7 +25,7 @@ import pandas as pd
 
 from tractive import kernel as K
 from tractive import micro_kernel as M
-from tractive.energy import J_PER_KWH
+from tractive.energy import J_PER_KWH, EnergyLedger
 from tractive.errors import ParameterError
 from tractive.route import Route, load_route
 from tractive.trip import DriverOptions, _tables, parameter_rows, simulate, vehicle_fields
@@ -644,16 +645,12 @@ def _result(
     else:
         entry = np.array([c.law_row()[M.W_ENTRY_SPEED] for c in sc.classes])[cls[:n_in]]
         v_in = np.minimum(np.minimum(entry, P[cls[:n_in], K.P_VL]), sc.route.speed_limits[0])
-    dk = 0.5 * me * (x[M.X_V] ** 2 - v_in**2)
     # derived ledger entries: regenerated = ηrec × electric braking, auxiliary = Paux × time
     t_end = np.where(np.isnan(s[M.V_TOUT]), state[0], s[M.V_TOUT])
     led[K.L_REGEN] = P[cls[:n_in], K.P_ETA_REC] * led[K.L_EBRAKE]
     led[K.L_AUX] = P[cls[:n_in], K.P_PAUX] * (t_end - s[M.V_TIN])
-    friction = led[K.L_ROLL] + led[K.L_AIR]
-    resid = led[K.L_TRACTION] - (dk + led[K.L_GRAV] + friction + led[K.L_BRAKE] + led[K.L_EBRAKE])
-    largest = np.maximum(np.abs(led[K.L_TRACTION]), 1e-300)
-    for term in (np.abs(dk), np.abs(led[K.L_GRAV]), friction, led[K.L_BRAKE], led[K.L_EBRAKE]):
-        np.maximum(largest, term, out=largest)
+    # the ledger terms, ΔWK (from entry speed to the current or exit speed) and the residual
+    lg = EnergyLedger.from_kernel(led.T, me, P[cls[:n_in], K.P_MTOT], v_in, x[M.X_V])
     tank = np.zeros(n_in)
     for k, c in enumerate(sc.classes):
         m = cls[:n_in] == k
@@ -662,7 +659,7 @@ def _result(
     # the float columns are written into one block that the frame uses without a copy (the
     # peak memory stays near the state plus the table)
     kwh = 1.0 / J_PER_KWH
-    float_cols = {
+    float_cols: dict[str, Callable[[], Any]] = {
         "entry_time_s": lambda: s[M.V_TIN],
         "exit_time_s": lambda: s[M.V_TOUT],
         "travel_time_s": lambda: s[M.V_TOUT] - s[M.V_TIN],
@@ -670,19 +667,10 @@ def _result(
         "speed_mps": lambda: x[M.X_V],
         "min_gap_m": lambda: np.where(np.isinf(s[M.V_MINGAP]), np.nan, s[M.V_MINGAP]),
         "max_stop_error_m": lambda: s[M.V_STOPERR],
-        "traction_energy_kwh": lambda: led[K.L_TRACTION] * kwh,
-        "motor_energy_kwh": lambda: led[K.L_MOTOR] * kwh,
-        "friction_energy_kwh": lambda: friction * kwh,
-        "brake_energy_kwh": lambda: led[K.L_BRAKE] * kwh,
-        "electric_brake_energy_kwh": lambda: led[K.L_EBRAKE] * kwh,
-        "regenerated_energy_kwh": lambda: led[K.L_REGEN] * kwh,
-        "kinetic_energy_kwh": lambda: dk * kwh,
-        "potential_energy_kwh": lambda: led[K.L_GRAV] * kwh,
-        "auxiliary_energy_kwh": lambda: led[K.L_AUX] * kwh,
         "tank_energy_kwh": lambda: tank * kwh,
-        "balance_residual_j": lambda: resid,
-        "relative_balance_residual": lambda: np.abs(resid) / largest,
     }
+    for name, col in lg.columns().items():
+        float_cols[name] = functools.partial(np.asarray, col)
     block = np.empty((len(float_cols), n_in))
     for k, fill in enumerate(float_cols.values()):
         block[k] = fill()

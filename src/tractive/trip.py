@@ -20,13 +20,35 @@ from tractive import kernel as K
 from tractive.cycles import DriveCycle, load_cycle
 from tractive.energy import DEFAULT_CHAIN, J_PER_KWH, EnergyChain, EnergyLedger, energy_chain
 from tractive.errors import InfeasibleError, ParameterError
+from tractive.forces import gravity_force
 from tractive.route import Route, load_route
-from tractive.vehicle import DEFAULT_ADHESION, STANDARD_GRAVITY, Vehicle, load_vehicle
+from tractive.vehicle import (
+    Vehicle,
+    equivalent_mass_of,
+    load_vehicle,
+    total_mass_of,
+    tractive_force_limit_of,
+)
 
 PHASES = ("accelerate", "cruise", "coast", "brake", "dwell")
 """Phase names, in the order of the kernel's phase codes (seed §2.3.3)."""
 
 Scheme = Literal["exact", "euler"]
+
+STATUSES = ("ok", "stalled", "timeout", "overran stop", "trace-missed")
+"""Trip statuses, in the order of the kernel's status codes (``kernel.STATUS_*``):
+
+* ``ok``: the route was driven to its end (every stop within 0.5 m), or every step of the
+  drive cycle ended within ``kernel.TRACE_TOL`` (0.01 m/s) of the trace;
+* ``stalled`` (route): the vehicle cannot climb a grade — it stood and could not start against
+  it (:func:`simulate` raises :class:`~tractive.errors.InfeasibleError` unless
+  ``raise_on_stall=False``); ``distance_short_m`` says how far from the end it stopped;
+* ``timeout`` (route): the end was not reached within ``max_time``;
+* ``overran stop`` (route): the vehicle stopped more than 0.5 m beyond a stop;
+* ``trace-missed`` (cycle): the vehicle could not follow the trace (traction, power or brake
+  limit) in ``trace_missed_samples`` steps; ``max_speed_deficit_mps`` is the largest trace
+  speed − vehicle speed, ``distance_short_m`` the cycle's distance not covered.
+"""
 
 VARIABLE_FIELDS = (
     "empty_mass",
@@ -99,26 +121,12 @@ def parameter_rows(fields: Mapping[str, Any], options: DriverOptions, n: int) ->
     def col(name: str) -> np.ndarray:
         return np.broadcast_to(np.asarray(fields[name], dtype=float), (n,))
 
-    mtot = col("empty_mass") + col("passengers") * col("passenger_mass") + col("cargo_mass")
-    me = (1.0 + col("rotating_mass_factor")) * mtot
-    fmax_raw = fields.get("max_tractive_force")
-    if fmax_raw is None:
-        fmax = DEFAULT_ADHESION * mtot * STANDARD_GRAVITY
-    else:
-        fm = np.asarray(fmax_raw, dtype=object)
-        if fm.ndim == 0:
-            fmax = (
-                np.full(n, float(fm))
-                if fm.item() is not None
-                else DEFAULT_ADHESION * mtot * STANDARD_GRAVITY
-            )
-        else:
-            fmax = np.array(
-                [
-                    DEFAULT_ADHESION * mtot[i] * STANDARD_GRAVITY if x is None else float(x)
-                    for i, x in enumerate(fm)
-                ]
-            )
+    mtot = total_mass_of(
+        col("empty_mass"), col("passengers"), col("passenger_mass"), col("cargo_mass")
+    )
+    me = equivalent_mass_of(mtot, col("rotating_mass_factor"))
+    fm = fields.get("max_tractive_force")
+    fmax = tractive_force_limit_of(None if fm is None else np.asarray(fm, dtype=object), mtot)
     scale = 0.5 + 0.5 * col("aggressiveness")
     P = np.zeros((n, K.NPARAM))
     P[:, K.P_MTOT] = mtot
@@ -216,9 +224,9 @@ class Trip:
 
     @property
     def status(self) -> str:
-        """``ok``, ``stalled`` (a grade it cannot climb), ``timeout`` or ``overran stop``."""
-        code = int(self.state[K.S_STATUS])
-        return {0: "ok", 1: "stalled", 2: "timeout", 3: "overran stop"}[code]
+        """``ok``, ``stalled``, ``timeout``, ``overran stop`` (routes) or ``trace-missed``
+        (cycles); see :data:`STATUSES`."""
+        return STATUSES[int(self.state[K.S_STATUS])]
 
     @property
     def stop_error(self) -> float:
@@ -227,8 +235,25 @@ class Trip:
 
     @property
     def infeasible_samples(self) -> int:
-        """Number of steps in which the vehicle could not follow the cycle."""
-        return int(self.state[K.S_STOPERR]) if self.kind == "cycle" else 0
+        """Number of steps in which the vehicle could not follow the cycle (ended more than
+        ``kernel.TRACE_TOL`` off the trace); the samples missed at dt = the sample interval."""
+        return int(self.state[K.S_MISSED]) if self.kind == "cycle" else 0
+
+    @property
+    def max_speed_deficit(self) -> float:
+        """Largest trace speed − vehicle speed at the end of a step, m/s (cycles; 0 when the
+        vehicle never fell behind)."""
+        return max(float(self.state[K.S_DEFICIT]), 0.0) if self.kind == "cycle" else 0.0
+
+    @property
+    def distance_short(self) -> float:
+        """How far short of the route's end (route) or of the trace's distance (cycle) the
+        vehicle ended, m (>= 0)."""
+        if self.kind == "route" and self.route is not None:
+            return max(self.route.length - self.distance, 0.0)
+        if self.cycle is not None:
+            return max(self.cycle.distance - self.distance, 0.0)
+        return 0.0
 
     @property
     def tank_energy(self) -> float:
@@ -243,10 +268,22 @@ class Trip:
         """Wprim = WV/ηWTT, J."""
         return float(self.chain.primary_energy(self.tank_energy))
 
+    @property
+    def transmission_efficiency(self) -> float:
+        """Effective ηT of the trip, WT/WM: the efficiency the physics used (the vehicle's
+        stages weighted by the motoring energy); NaN when there was no traction. Used for
+        ``tank_to_wheel`` ηSV·ηM·ηT and ``well_to_wheel`` ηWTT·ηSV·ηM·ηT (seed §2.4.4)."""
+        return float(self.ledger.transmission_efficiency)
+
     def summary(self) -> dict[str, Any]:
-        """Running time, distance, mean speed Stot/Ttot, max speed, the energy ledger (kWh),
-        tank and primary energy per km and per passenger-km, and time, distance and energies
-        per phase (``accelerate_time_s``, ``brake_distance_m``, ...)."""
+        """Running time, distance, mean speed Stot/Ttot, max speed, the energy ledger
+        (``EnergyLedger.columns``: kWh, the residual in J and relative), tank and primary energy
+        per km and per passenger-km, time, distance and energies per phase
+        (``accelerate_time_s``, ``brake_distance_m``, ...), the effective
+        ``transmission_efficiency`` WT/WM with ``tank_to_wheel`` and ``well_to_wheel``, the
+        ``status`` (:data:`STATUSES`) and ``distance_short_m``; routes add
+        ``max_stop_error_m``, cycles ``trace_missed_samples`` (= ``infeasible_samples``),
+        ``max_speed_deficit_mps`` and ``max_speed_deficit_kmh``."""
         lg = self.ledger
         km = self.distance / 1000.0
         pkm = km * self.vehicle.passengers
@@ -259,11 +296,7 @@ class Trip:
             "mean_speed_kmh": self.mean_speed * 3.6,
             "max_speed_kmh": self.max_speed * 3.6,
         }
-        for name, value in lg.as_dict().items():
-            out[
-                name.replace("_energy", "_energy_kwh") if name.endswith("_energy") else name + "_j"
-            ] = value / J_PER_KWH if name.endswith("_energy") else value
-        out["relative_balance_residual"] = lg.relative_residual
+        out.update({k: float(v) for k, v in lg.columns().items()})
         out["tank_energy_kwh"] = self.tank_energy / J_PER_KWH
         out["primary_energy_kwh"] = self.primary_energy / J_PER_KWH
         out["tank_energy_kwh_per_km"] = (
@@ -283,11 +316,17 @@ class Trip:
             out[f"{ph}_friction_energy_kwh"] = float(a[i, K.A_FRICTION]) / J_PER_KWH
             out[f"{ph}_brake_energy_kwh"] = float(a[i, K.A_BRAKE]) / J_PER_KWH
         out["energy_chain"] = self.chain.name
-        out["well_to_wheel"] = self.chain.well_to_wheel(self.vehicle.transmission_efficiency)
+        out["transmission_efficiency"] = self.transmission_efficiency
+        out["tank_to_wheel"] = self.chain.tank_to_wheel(self.transmission_efficiency)
+        out["well_to_wheel"] = self.chain.well_to_wheel(self.transmission_efficiency)
         if self.kind == "route":
             out["max_stop_error_m"] = self.stop_error
         else:
             out["infeasible_samples"] = self.infeasible_samples
+            out["trace_missed_samples"] = self.infeasible_samples
+            out["max_speed_deficit_mps"] = self.max_speed_deficit
+            out["max_speed_deficit_kmh"] = self.max_speed_deficit * 3.6
+        out["distance_short_m"] = self.distance_short
         return out
 
     def phase_table(self) -> pd.DataFrame:
@@ -394,23 +433,7 @@ class Trip:
 
 
 def _ledger(p: np.ndarray, led: np.ndarray, st: np.ndarray) -> EnergyLedger:
-    v0, v1 = st[K.S_V0], st[K.S_V]
-    mt = p[K.P_MTOT]
-    lam = p[K.P_ME] / mt - 1.0
-    dk_t = 0.5 * mt * (v1 * v1 - v0 * v0)
-    return EnergyLedger(
-        motor_energy=float(led[K.L_MOTOR]),
-        traction_energy=float(led[K.L_TRACTION]),
-        rolling_energy=float(led[K.L_ROLL]),
-        air_energy=float(led[K.L_AIR]),
-        brake_energy=float(led[K.L_BRAKE]),
-        electric_brake_energy=float(led[K.L_EBRAKE]),
-        regenerated_energy=float(led[K.L_REGEN]),
-        translational_kinetic_energy=float(dk_t),
-        rotational_kinetic_energy=float(lam * dk_t),
-        potential_energy=float(led[K.L_GRAV]),
-        auxiliary_energy=float(led[K.L_AUX]),
-    )
+    return EnergyLedger.from_kernel(led, p[K.P_ME], p[K.P_MTOT], st[K.S_V0], st[K.S_V])
 
 
 def _initial_row(v0: float, grade: float, vlim: float, eta: float, fgrav: float) -> np.ndarray:
@@ -519,7 +542,7 @@ def simulate(
         g0,
         min(veh.line_speed, float(rt.speed_limits[0])),
         float(sv[0] if ns == 0 else se[0]),
-        veh.total_mass * STANDARD_GRAVITY * g0 / np.sqrt(1 + g0 * g0),
+        float(gravity_force(veh.total_mass, g0)),
     )
     records = np.vstack([first, rows])
     trip = Trip(
@@ -582,7 +605,7 @@ def follow_cycle(
         g0,
         veh.line_speed,
         float(se[0]),
-        veh.total_mass * STANDARD_GRAVITY * g0 / np.sqrt(1 + g0 * g0),
+        float(gravity_force(veh.total_mass, g0)),
     )
     first[K.R_VTARGET] = cvv[0]
     return Trip(
@@ -659,65 +682,59 @@ def _batch_frame(
     n: int,
     label: pd.DataFrame,
     kind: str,
+    target_distance: float,
 ) -> pd.DataFrame:
-    mt = P[:, K.P_MTOT]
-    lam = P[:, K.P_ME] / mt - 1.0
-    v0, v1 = ST[:, K.S_V0], ST[:, K.S_V]
-    dk = 0.5 * mt * (v1**2 - v0**2) * (1.0 + lam)
+    lg = EnergyLedger.from_kernel(LED, P[:, K.P_ME], P[:, K.P_MTOT], ST[:, K.S_V0], ST[:, K.S_V])
     chains = [_chain_for(v) for v in vs]
     if len(chains) == 1:
-        tank = chains[0].tank_energy(LED[:, K.L_MOTOR], LED[:, K.L_AUX], LED[:, K.L_REGEN])
+        tank = chains[0].tank_energy(lg.motor_energy, lg.auxiliary_energy, lg.regenerated_energy)
         wtt = np.full(n, chains[0].well_to_tank)
+        ttw = np.full(n, chains[0].tank_to_wheel(1.0))
     else:
         tank = np.array(
             [
                 c.tank_energy(m, a, r)
                 for c, m, a, r in zip(
-                    chains, LED[:, K.L_MOTOR], LED[:, K.L_AUX], LED[:, K.L_REGEN], strict=True
+                    chains, lg.motor_energy, lg.auxiliary_energy, lg.regenerated_energy, strict=True
                 )
             ]
         )
         wtt = np.array([c.well_to_tank for c in chains])
+        ttw = np.array([c.tank_to_wheel(1.0) for c in chains])
     dist = ST[:, K.S_S]
     time = ST[:, K.S_T]
-    friction = LED[:, K.L_ROLL] + LED[:, K.L_AIR]
-    resid = LED[:, K.L_TRACTION] - (
-        dk + LED[:, K.L_GRAV] + friction + LED[:, K.L_BRAKE] + LED[:, K.L_EBRAKE]
-    )
+    eta_t = lg.transmission_efficiency
     passengers = np.broadcast_to(np.asarray(fields["passengers"], dtype=float), (n,))
     with np.errstate(divide="ignore", invalid="ignore"):
         df = pd.DataFrame(
             {
                 "status": pd.Categorical.from_codes(
-                    ST[:, K.S_STATUS].astype(int),
-                    categories=["ok", "stalled", "timeout", "overran stop"],
+                    ST[:, K.S_STATUS].astype(int), categories=list(STATUSES)
                 ),
                 "running_time_s": time,
                 "distance_m": dist,
                 "mean_speed_kmh": np.where(time > 0, dist / time * 3.6, 0.0),
                 "max_speed_kmh": ST[:, K.S_VMAX] * 3.6,
-                "motor_energy_kwh": LED[:, K.L_MOTOR] / J_PER_KWH,
-                "traction_energy_kwh": LED[:, K.L_TRACTION] / J_PER_KWH,
-                "rolling_energy_kwh": LED[:, K.L_ROLL] / J_PER_KWH,
-                "air_energy_kwh": LED[:, K.L_AIR] / J_PER_KWH,
-                "friction_energy_kwh": friction / J_PER_KWH,
-                "brake_energy_kwh": LED[:, K.L_BRAKE] / J_PER_KWH,
-                "electric_brake_energy_kwh": LED[:, K.L_EBRAKE] / J_PER_KWH,
-                "regenerated_energy_kwh": LED[:, K.L_REGEN] / J_PER_KWH,
-                "kinetic_energy_kwh": dk / J_PER_KWH,
-                "potential_energy_kwh": LED[:, K.L_GRAV] / J_PER_KWH,
-                "auxiliary_energy_kwh": LED[:, K.L_AUX] / J_PER_KWH,
-                "balance_residual_j": resid,
+                **lg.columns(),
                 "tank_energy_kwh": tank / J_PER_KWH,
                 "primary_energy_kwh": tank / wtt / J_PER_KWH,
                 "tank_energy_kwh_per_km": tank / J_PER_KWH / (dist / 1000.0),
                 "tank_energy_kwh_per_pkm": tank / J_PER_KWH / (dist / 1000.0 * passengers),
+                "transmission_efficiency": eta_t,
+                "tank_to_wheel": ttw * eta_t,
+                "well_to_wheel": wtt * ttw * eta_t,
             }
         )
         if kind == "route":
             df["max_stop_error_m"] = ST[:, K.S_STOPERR]
         else:
-            df["infeasible_samples"] = ST[:, K.S_STOPERR].astype(int)
+            missed = ST[:, K.S_MISSED].astype(int)
+            deficit = np.maximum(ST[:, K.S_DEFICIT], 0.0)
+            df["infeasible_samples"] = missed
+            df["trace_missed_samples"] = missed
+            df["max_speed_deficit_mps"] = deficit
+            df["max_speed_deficit_kmh"] = deficit * 3.6
+        df["distance_short_m"] = np.maximum(target_distance - dist, 0.0)
     return pd.concat([label.reset_index(drop=True), df], axis=1)
 
 
@@ -784,7 +801,7 @@ def simulate_many(
         ACC,
         max_steps,
     )
-    return _batch_frame(P, ST, LED, vs, fields, n, label, "route")
+    return _batch_frame(P, ST, LED, vs, fields, n, label, "route", rt.length)
 
 
 def follow_cycle_many(
@@ -820,4 +837,4 @@ def follow_cycle_many(
         ACC,
         int(np.ceil(ct[-1] / dt)) + 2,
     )
-    return _batch_frame(P, ST, LED, vs, fields, n, label, "cycle")
+    return _batch_frame(P, ST, LED, vs, fields, n, label, "cycle", cyc.distance)

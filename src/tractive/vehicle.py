@@ -29,6 +29,34 @@ DEFAULT_ADHESION = 0.25
 
 Carrier = Literal["diesel", "petrol", "electricity", "hydrogen", "food"]
 
+
+# ---- derived quantities: the one definition of each, for one vehicle or arrays of variants ----
+def total_mass_of(empty_mass: Any, passengers: Any, passenger_mass: Any, cargo_mass: Any) -> Any:
+    """Mtot = MV + Npax·Mpax + cargo, kg (seed §2.1, §2.2.1); scalars or arrays."""
+    return empty_mass + passengers * passenger_mass + cargo_mass
+
+
+def equivalent_mass_of(total_mass: Any, rotating_mass_factor: Any) -> Any:
+    """ME = (1 + λ)·Mtot, kg (seed §2.3, Tab. 2.3); scalars or arrays."""
+    return (1.0 + rotating_mass_factor) * total_mass
+
+
+def tractive_force_limit_of(max_tractive_force: Any, total_mass: Any) -> Any:
+    """Force limit at the wheel at low speed, N: ``max_tractive_force`` where given (not None),
+    else the adhesion limit ``DEFAULT_ADHESION·Mtot·g``. Scalars, or arrays (``None`` entries
+    of an object array take the adhesion limit)."""
+    adhesion = DEFAULT_ADHESION * np.asarray(total_mass, dtype=float) * STANDARD_GRAVITY
+    fm = np.asarray(max_tractive_force, dtype=object)
+    if fm.ndim == 0:
+        value = fm.item()
+        if adhesion.ndim == 0:
+            return float(adhesion) if value is None else float(value)
+        return adhesion if value is None else np.full(adhesion.shape, float(value))
+    given = np.array([x is not None for x in fm.reshape(-1)]).reshape(fm.shape)
+    values = np.where(given, fm, 0.0).astype(float)
+    return np.where(given, values, np.broadcast_to(adhesion, fm.shape))
+
+
 _UNITS: dict[str, str] = {
     "empty_mass": "kg",
     "passenger_mass": "kg",
@@ -186,13 +214,15 @@ class Vehicle(TractiveModel):
 
     @property
     def total_mass(self) -> float:
-        """Mtot = MV + Mpay, kg (seed §2.2.1)."""
-        return self.empty_mass + self.payload_mass
+        """Mtot = MV + Mpay, kg (seed §2.2.1; :func:`total_mass_of`)."""
+        return float(
+            total_mass_of(self.empty_mass, self.passengers, self.passenger_mass, self.cargo_mass)
+        )
 
     @property
     def equivalent_mass(self) -> float:
-        """ME = (1 + λ)·Mtot, kg (seed §2.3, Tab. 2.3)."""
-        return (1.0 + self.rotating_mass_factor) * self.total_mass
+        """ME = (1 + λ)·Mtot, kg (seed §2.3, Tab. 2.3; :func:`equivalent_mass_of`)."""
+        return float(equivalent_mass_of(self.total_mass, self.rotating_mass_factor))
 
     @property
     def tractive_force_limit(self) -> float:
@@ -200,11 +230,10 @@ class Vehicle(TractiveModel):
 
         ``max_tractive_force`` when given; otherwise the adhesion limit
         ``DEFAULT_ADHESION·Mtot·g`` (all wheels driven, dry surface). It caps
-        FT = ηT·P/v at low speed so that the traction force stays finite at v = 0.
+        FT = ηT·P/v at low speed so that the traction force stays finite at v = 0
+        (:func:`tractive_force_limit_of`).
         """
-        if self.max_tractive_force is not None:
-            return self.max_tractive_force
-        return DEFAULT_ADHESION * self.total_mass * STANDARD_GRAVITY
+        return float(tractive_force_limit_of(self.max_tractive_force, self.total_mass))
 
     def stage_arrays(self) -> tuple[np.ndarray, np.ndarray]:
         """Transmission stages as (start speeds m/s, efficiencies)."""
