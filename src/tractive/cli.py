@@ -7,6 +7,7 @@ naming the field and the allowed range, and exits with code 2.
 from __future__ import annotations
 
 import sys
+from contextlib import nullcontext
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -29,6 +30,7 @@ from tractive.cli_common import (
     frame_table,
     handle_errors,
     memory_bytes,
+    progress_bar,
     qty,
     qty_list,
     report_error,
@@ -113,6 +115,7 @@ YesOpt = Annotated[
         "--yes", help="Go on when the run needs more than half the memory or writes over 1 GB."
     ),
 ]
+LONG_RUN = 2_000_000  # steps (about 0.3 s): longer trips show a progress bar on a terminal
 DtOpt = Annotated[str, typer.Option(help="Time step [s], in [0.0001, 10] s.")]
 
 
@@ -178,8 +181,10 @@ def demo(
 
     check_out_dir(out)
     step = qty(dt, "s", "s", "dt")
-    _check_run_size(estimate_steps("electric-bus", "demo-urban", step), out, yes)
-    trip = simulate("electric-bus", "demo-urban", dt=step)
+    steps = estimate_steps("electric-bus", "demo-urban", step)
+    _check_run_size(steps, out, yes)
+    with progress_bar("simulating", steps) if steps > LONG_RUN else nullcontext() as tick:
+        trip = simulate("electric-bus", "demo-urban", dt=step, progress=tick)
     _report_trip(trip, out, as_json, "demo", False)
 
 
@@ -357,14 +362,17 @@ def run(
     if passengers is not None:
         veh = veh.with_passengers(passengers)
     rt = load_route(route)
-    _check_run_size(estimate_steps(veh, rt, step), out, yes)
-    trip = simulate(
-        veh,
-        rt,
-        dt=step,
-        scheme=scheme,  # type: ignore[arg-type]
-        coast_distance=coast_m,
-    )
+    steps = estimate_steps(veh, rt, step)
+    _check_run_size(steps, out, yes)
+    with progress_bar("simulating", steps) if steps > LONG_RUN else nullcontext() as tick:
+        trip = simulate(
+            veh,
+            rt,
+            dt=step,
+            scheme=scheme,  # type: ignore[arg-type]
+            coast_distance=coast_m,
+            progress=tick,
+        )
     _report_trip(trip, out, as_json, "trip", False)
 
 
