@@ -121,7 +121,7 @@ def test_bad_vehicle_file_names_field(tmp_path):
     vfile.write_text('empty_mass = "-12 t"\nmax_power = "250 kW"\nline_speed = "60 km/h"\n')
     res = run("run", "--vehicle", str(vfile), "--route", "demo-urban")
     assert res.exit_code == 2
-    assert "v.toml: empty_mass: Input should be greater than 0 kg" in res.stderr
+    assert "v.toml, line 1: empty_mass: Input should be greater than 0 kg" in res.stderr
 
 
 def test_malformed_route_file(tmp_path):

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from tractive.errors import ParameterError, UnknownPresetError
-from tractive.route import Route, load_route, route_names, route_preset
+from tractive.route import MAX_SPEED, Route, load_route, route_names, route_preset
 
 
 def test_demo_route_matches_issue_requirements():
@@ -94,15 +94,21 @@ def test_csv(tmp_path):
 
 def test_csv_errors_name_file_line_field(tmp_path):
     p = tmp_path / "bad.csv"
-    p.write_text("position_m,grade,stop\n0,0,A\n100,abc,\n200,,B\n")
+    p.write_text("position_m,grade,speed_limit_kmh,stop\n0,0,50,A\n100,abc,,\n200,,,B\n")
     with pytest.raises(ParameterError, match=r"bad.csv, line 3: grade: cannot read 'abc'"):
         Route.from_csv(p)
-    p.write_text("position_m,stop\n0,A\n300,\n100,B\n")
+    p.write_text("position_m,speed_limit_kmh,stop\n0,50,A\n300,,\n100,,B\n")
     with pytest.raises(ParameterError, match=r"line 4: position_m: positions must not decrease"):
         Route.from_csv(p)
     p.write_text("position_m,colour\n0,red\n")
     with pytest.raises(ParameterError, match="colour: unknown CSV column"):
         Route.from_csv(p)
+    # no speed-limit column: an error, never a silent "no limit"; 'none' states it explicitly
+    p.write_text("position_m,stop\n0,A\n100,B\n")
+    with pytest.raises(ParameterError, match=r"line 1: speed_limit_kmh: missing CSV column"):
+        Route.from_csv(p)
+    p.write_text("position_m,speed_limit_kmh,stop\n0,none,A\n100,,B\n")
+    assert Route.from_csv(p).speed_limits.tolist() == [MAX_SPEED]
 
 
 @pytest.mark.parametrize(

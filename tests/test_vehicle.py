@@ -42,7 +42,8 @@ def test_default_force_limit_is_adhesion():
         ({"empty_mass": "12 m"}, "empty_mass", "wrong dimension"),
         ({"passengers": 50, "capacity_passengers": 40}, "passengers", "capacity_passengers"),
         ({"service_deceleration": 4, "emergency_deceleration": 3}, "emergency_deceleration", ">="),
-        ({"colour": "red"}, "colour", "Extra inputs"),
+        ({"colour": "red"}, "colour", "unknown key"),
+        ({"line_sped": 10}, "line_sped", "did you mean 'line_speed'?"),
     ],
 )
 def test_bad_input_names_field_and_range(kw, field, text):

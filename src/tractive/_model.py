@@ -1,34 +1,90 @@
-"""Base class of the validated, frozen descriptions (vehicle, energy chain, ...).
+"""Validated, frozen descriptions (vehicle, energy chain, ...) and the schema tools of files.
 
 Fields hold SI floats. Construction accepts numbers (SI) or strings with units
 (``"12 t"``); each subclass lists the unit of each field in ``_units``. Invalid input raises
-:class:`~tractive.errors.ParameterError` with a one-line message naming the field and range.
+:class:`~tractive.errors.ParameterError` with a one-line message naming the field and range;
+an unknown key is reported with the closest allowed key ("did you mean 'duration'?").
+
+File schemas (scenario, route) are :class:`FileTable` models: frozen, ``extra="forbid"``,
+strict types, quantities declared with :func:`quantity` (a bare number is in the declared
+unit). :func:`validate` turns a pydantic error into a :class:`ParameterError` naming the
+file, the line (when the TOML text is given) and the dotted field.
 """
 
 from __future__ import annotations
 
-from typing import Any, ClassVar, Self
+import math
+import typing
+from typing import Annotated, Any, ClassVar, Self, TypeVar
 
 import pydantic
-from pydantic import BaseModel, ConfigDict, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, model_validator
 
-from tractive.errors import ParameterError
+from tractive._files import where_at
+from tractive.errors import ParameterError, did_you_mean
 from tractive.units import parse_quantity
 
+INF_WORDS = ("inf", "infinity", "∞", "brick-wall")
+"""Words read as +∞ by quantities that allow it (e.g. a brick-wall failure deceleration)."""
 
-def _describe(exc: pydantic.ValidationError, units: dict[str, str]) -> tuple[str, str]:
-    """(field, one-line message) of the first error of a pydantic validation error."""
+
+def format_loc(loc: tuple[str | int, ...]) -> str:
+    """``("classes", 0, "law")`` -> ``"classes[0].law"``."""
+    out = ""
+    for p in loc:
+        if isinstance(p, int):
+            out += f"[{p}]"
+        else:
+            out += f".{p}" if out else str(p)
+    return out or "value"
+
+
+def _model_of(annotation: Any) -> type[BaseModel] | None:
+    """The pydantic model inside an annotation such as ``list[X] | None``."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    for arg in typing.get_args(annotation):
+        found = _model_of(arg)
+        if found is not None:
+            return found
+    return None
+
+
+def _model_at(root: type[BaseModel], loc: tuple[str | int, ...]) -> type[BaseModel] | None:
+    """The model that holds the last key of ``loc`` (walking nested tables and lists)."""
+    model: type[BaseModel] | None = root
+    for p in loc[:-1]:
+        if isinstance(p, int) or model is None:
+            continue
+        info = next((i for n, i in model.model_fields.items() if p in (n, i.alias)), None)
+        if info is None:
+            return None
+        model = _model_of(info.annotation)
+    return model
+
+
+def describe(
+    exc: pydantic.ValidationError, root: type[BaseModel], units: dict[str, str] | None = None
+) -> tuple[tuple[str | int, ...], str]:
+    """(location, one-line message) of the first error of a pydantic validation error."""
     err = exc.errors()[0]
-    loc = err.get("loc") or ("value",)
-    field = ".".join(str(p) for p in loc)
-    msg = str(err.get("msg", "invalid")).replace("Value error, ", "")
-    unit = units.get(str(loc[0]))
+    loc = tuple(p for p in (err.get("loc") or ()) if isinstance(p, str | int))
+    kind = err.get("type", "")
+    if kind == "extra_forbidden":
+        model = _model_at(root, loc) if loc else None
+        keys = [i.alias or n for n, i in model.model_fields.items()] if model is not None else []
+        return loc, f"unknown key; {did_you_mean(str(loc[-1]) if loc else '', keys)}"
+    msg = str(err.get("msg", "invalid")).removeprefix("Value error, ")
+    if kind in ("value_error", "assertion_error"):
+        return loc, msg
+    unit = (units or {}).get(str(loc[0])) if loc else None
     if unit and unit != "dimensionless" and ("greater" in msg or "less" in msg):
         msg += f" {unit}"
     got = err.get("input")
-    if got is not None and not isinstance(got, dict):
-        msg += f" (got {got!r})"
-    return field, msg
+    if got is not None and not isinstance(got, dict) and kind != "missing":
+        text = repr(got)
+        msg += f" (got {text if len(text) <= 60 else text[:57] + '...'})"
+    return loc, msg
 
 
 class TractiveModel(BaseModel):
@@ -38,11 +94,14 @@ class TractiveModel(BaseModel):
     _units: ClassVar[dict[str, str]] = {}
 
     def __init__(self, **data: Any) -> None:
+        for key, unit in self._units.items():  # here, so that errors name the field
+            if isinstance(data.get(key), str):
+                data[key] = parse_quantity(data[key], unit, key)
         try:
             super().__init__(**data)
         except pydantic.ValidationError as exc:
-            field, msg = _describe(exc, self._units)
-            raise ParameterError(field, msg) from None
+            loc, msg = describe(exc, type(self), self._units)
+            raise ParameterError(format_loc(loc), msg) from None
 
     @model_validator(mode="before")
     @classmethod
@@ -56,15 +115,84 @@ class TractiveModel(BaseModel):
         return out
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any], where: str | None = None) -> Self:
-        """Build from a mapping (e.g. parsed TOML); errors name ``where`` (file) and field."""
+    def from_dict(cls, data: Any, where: str | None = None, text: str | None = None) -> Self:
+        """Build from a mapping (e.g. parsed TOML); errors name ``where`` (file), the line of
+        the key when the TOML ``text`` is given, and the field."""
+        if not isinstance(data, dict):
+            raise ParameterError("value", f"expected a table, got {type(data).__name__}", where)
+        bad = [k for k in data if not isinstance(k, str)]
+        if bad:
+            raise ParameterError(str(bad[0]), "keys must be names", where)
         try:
             return cls(**data)
         except ParameterError as exc:
             if where is None:
                 raise
-            raise ParameterError(exc.field, exc.message, where) from None
+            loc = tuple(exc.field.split(".")[:1])
+            raise ParameterError(exc.field, exc.message, where_at(where, text, loc)) from None
 
     def replace(self, **changes: Any) -> Self:
         """A validated copy with some fields changed."""
         return type(self)(**{**self.model_dump(), **changes})
+
+
+# ---- file schemas ------------------------------------------------------------------------------
+class FileTable(BaseModel):
+    """A table of an input file: frozen, unknown keys forbidden, strict types."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid", strict=True)
+
+
+def _quantity_validator(unit: str, allow_inf: bool, none_words: tuple[str, ...]) -> Any:
+    def convert(value: Any) -> Any:
+        if value is None:
+            return None
+        if isinstance(value, str):
+            word = value.strip().lower()
+            if word in none_words:
+                return None
+            if allow_inf and word in INF_WORDS:
+                return math.inf
+        try:
+            x = parse_quantity(value, unit, "value")
+        except ParameterError as exc:
+            raise ValueError(exc.message) from None
+        if math.isnan(x) or (math.isinf(x) and not (allow_inf and x > 0)):
+            allowed = "a finite quantity or inf" if allow_inf else "a finite quantity"
+            raise ValueError(f"must be {allowed} in {unit} (got {value!r})")
+        return x
+
+    return BeforeValidator(convert)
+
+
+def quantity(unit: str, *, allow_inf: bool = False, none_words: tuple[str, ...] = ()) -> Any:
+    """Annotation of an optional quantity field: a number (in ``unit``) or a string with units,
+    converted to a finite float in ``unit`` (``inf`` too with ``allow_inf``; a word of
+    ``none_words`` gives None)."""
+    return Annotated[float | None, _quantity_validator(unit, allow_inf, none_words)]
+
+
+M = TypeVar("M", bound=BaseModel)
+
+
+def validate(
+    model: type[M], data: Any, where: str, text: str | None = None, prefix: tuple[Any, ...] = ()
+) -> M:
+    """``model.model_validate(data)`` with errors as one-line :class:`ParameterError`."""
+    try:
+        return model.model_validate(data)
+    except pydantic.ValidationError as exc:
+        loc, msg = describe(exc, model)
+        loc = (*prefix, *loc)
+        raise ParameterError(format_loc(loc), msg, where_at(where, text, loc)) from None
+
+
+__all__ = [
+    "INF_WORDS",
+    "FileTable",
+    "TractiveModel",
+    "describe",
+    "format_loc",
+    "quantity",
+    "validate",
+]

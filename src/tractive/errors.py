@@ -2,6 +2,23 @@
 
 from __future__ import annotations
 
+import difflib
+from collections.abc import Iterable
+
+
+def one_line(text: str) -> str:
+    """``text`` with line breaks escaped, so that a message stays on one line."""
+    return str(text).replace("\r", "\\r").replace("\n", "\\n")
+
+
+def did_you_mean(name: str, choices: Iterable[str]) -> str:
+    """``"did you mean 'duration'?"`` for the closest of ``choices`` (difflib), else the list."""
+    known = sorted({str(c) for c in choices})
+    close = difflib.get_close_matches(str(name), known, n=1, cutoff=0.6)
+    if close:
+        return f"did you mean {close[0]!r}?"
+    return f"allowed: {', '.join(known)}" if known else "no keys allowed here"
+
 
 class TractiveError(ValueError):
     """Base class of all errors raised by tractive for bad input."""
@@ -10,15 +27,17 @@ class TractiveError(ValueError):
 class ParameterError(TractiveError):
     """A parameter is missing, malformed or outside its allowed range.
 
-    ``field`` names the parameter; ``where`` optionally names the file and line it came from.
+    ``field`` names the parameter (dotted for nested keys, e.g. ``simulation.duration``);
+    ``where`` optionally names the file and line it came from (``"s.toml, line 12"``). The
+    message is ``"{where}: {field}: {message}"`` on one line.
     """
 
     def __init__(self, field: str, message: str, where: str | None = None) -> None:
-        self.field = field
-        self.where = where
-        self.message = message
-        prefix = f"{where}: " if where else ""
-        super().__init__(f"{prefix}{field}: {message}")
+        self.field = one_line(field)
+        self.where = one_line(where) if where else where
+        self.message = one_line(message)
+        prefix = f"{self.where}: " if self.where else ""
+        super().__init__(f"{prefix}{self.field}: {self.message}")
 
 
 class UnknownPresetError(TractiveError):
@@ -27,7 +46,9 @@ class UnknownPresetError(TractiveError):
     def __init__(self, kind: str, name: str, known: list[str]) -> None:
         self.kind = kind
         self.name = name
-        super().__init__(f"{kind}: unknown preset {name!r}; choose one of {', '.join(known)}")
+        super().__init__(
+            one_line(f"{kind}: unknown preset {name!r}; choose one of {', '.join(known)}")
+        )
 
 
 class InfeasibleError(TractiveError):

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import csv
 import io
-import tomllib
 from dataclasses import dataclass, field
 from functools import cache
 from importlib import resources
@@ -23,14 +22,44 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pydantic
 
-from tractive.errors import ParameterError, UnknownPresetError
+from tractive._files import parse_toml, read_text, read_toml, where_at
+from tractive._model import FileTable, quantity, validate
+from tractive.errors import ParameterError, UnknownPresetError, did_you_mean
 from tractive.units import parse_quantity
 
 MAX_GRADE = 0.5
-"""Largest |grade| accepted (50 %, tan α)."""
+"""Largest |grade| accepted everywhere (tan α = 0.5, i.e. 50 %, 26.6°): routes (TOML, CSV,
+elevation profiles), :class:`Route`, drive cycles with a grade column, ``tractive vmax --grade``
+and ``tractive forces --grades``. Reason: the steepest public streets are about 35-37 %
+(Baldwin Street, Ffordd Pen Llech) and the steepest rack railway 48 % (Pilatusbahn); beyond
+50 % a vehicle on wheels is a funicular, outside the model of seed §2.2 (the small-angle forms
+of §2.2.1 are already off by 10 % at 50 %, which is why tractive uses sin α and cos α)."""
 MAX_SPEED = 150.0
-"""Largest speed limit accepted, m/s (540 km/h)."""
+"""Largest speed limit accepted, m/s (540 km/h); also the value of "no limit"."""
+NO_LIMIT_WORDS = ("none", "no limit", "unlimited")
+"""Words that give "no speed limit" (``MAX_SPEED``) in route and scenario files."""
+CSV_COLUMNS = ("position_m", "grade", "speed_limit_kmh", "stop", "dwell_s")
+"""Columns of a route CSV; ``position_m``, ``speed_limit_kmh`` and ``stop`` are required."""
+
+
+def check_grade(grade: Any, field_name: str = "grade", where: str | None = None) -> np.ndarray:
+    """``grade`` (tan α, scalar or array) as a float array, or a ParameterError naming
+    ``field_name`` unless every value is finite and within ±MAX_GRADE."""
+    try:
+        g = np.asarray(grade, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(field_name, f"expected numbers (got {grade!r})", where) from None
+    bad = ~np.isfinite(g) | (np.abs(g) > MAX_GRADE)
+    if np.any(bad):
+        x = float(g.reshape(-1)[np.argmax(bad.reshape(-1))])
+        raise ParameterError(
+            field_name,
+            f"must be in [-{MAX_GRADE * 100:g} %, {MAX_GRADE * 100:g} %] (got {x * 100:g} %)",
+            where,
+        )
+    return g
 
 
 def _arr(x: Any) -> np.ndarray:
@@ -178,171 +207,231 @@ class Route:
         )
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any], where: str | None = None) -> Route:
-        """Build from parsed TOML (see module docstring)."""
-        allowed = {
-            "name",
-            "description",
-            "source",
-            "length",
-            "default_dwell",
-            "stops",
-            "grades",
-            "elevation",
-            "limits",
-        }
-        extra = set(data) - allowed
-        if extra:
+    def from_dict(
+        cls, data: dict[str, Any], where: str | None = None, text: str | None = None
+    ) -> Route:
+        """Build from parsed TOML (see module docstring and ``docs/routes.md``).
+
+        Keys are checked against a schema (unknown keys: "did you mean ...?"); errors name
+        ``where`` (the file), the line of the key when the TOML ``text`` is given, and the field.
+        """
+        w = where or "route"
+        f = validate(_RouteFile, data, w, text)
+
+        def at(*loc: Any) -> str:
+            return where_at(w, text, loc)
+
+        default_dwell = f.default_dwell if f.default_dwell is not None else 0.0
+        spos = [st.position for st in f.stops]
+        sdw = [default_dwell if st.dwell is None else st.dwell for st in f.stops]
+        snames = [
+            st.name if st.name is not None else f"stop {i + 1}" for i, st in enumerate(f.stops)
+        ]
+        length = f.length if f.length is not None else spos[-1]
+        if f.elevation is not None and f.grades is not None:
             raise ParameterError(
-                sorted(extra)[0], f"unknown key; allowed: {', '.join(sorted(allowed))}", where
+                "elevation", "give either [[grades]] or [[elevation]]", at("elevation")
             )
-
-        def q(value: Any, unit: str, fld: str) -> float:
-            return parse_quantity(value, unit, fld, where)
-
-        stops = data.get("stops") or []
-        if not isinstance(stops, list) or not stops:
-            raise ParameterError("stops", "needs at least one [[stops]] table", where)
-        default_dwell = q(data.get("default_dwell", 0.0), "s", "default_dwell")
-        spos, sdw, snames = [], [], []
-        for i, st in enumerate(stops):
-            if "position" not in st:
-                raise ParameterError(f"stops[{i}].position", "missing", where)
-            spos.append(q(st["position"], "m", f"stops[{i}].position"))
-            sdw.append(q(st.get("dwell", default_dwell), "s", f"stops[{i}].dwell"))
-            snames.append(str(st.get("name", f"stop {i + 1}")))
-        length = q(data["length"], "m", "length") if "length" in data else spos[-1]
-
-        if "elevation" in data and "grades" in data:
-            raise ParameterError("elevation", "give either [[grades]] or [[elevation]]", where)
-        if "elevation" in data:
-            pts = data["elevation"]
-            ep = np.array(
-                [q(e.get("position"), "m", f"elevation[{i}].position") for i, e in enumerate(pts)]
-            )
-            eh = np.array(
-                [q(e.get("height"), "m", f"elevation[{i}].height") for i, e in enumerate(pts)]
-            )
+        if f.elevation is not None:
+            ep = np.array([e.position for e in f.elevation])
+            eh = np.array([e.height for e in f.elevation])
             if ep.size < 2 or ep[0] != 0 or np.any(np.diff(ep) <= 0):
                 raise ParameterError(
-                    "elevation", "needs >= 2 points with increasing positions from 0 m", where
+                    "elevation",
+                    "needs >= 2 points with increasing positions from 0 m",
+                    at("elevation"),
                 )
             sin_a = np.diff(eh) / np.diff(ep)
             if np.any(np.abs(sin_a) >= 1):
-                raise ParameterError("elevation", "height change exceeds the distance", where)
+                raise ParameterError(
+                    "elevation", "height change exceeds the distance", at("elevation")
+                )
             gpos = ep[:-1]
             gval = sin_a / np.sqrt(1 - sin_a**2)
+            bad = np.abs(gval) > MAX_GRADE
+            if np.any(bad):
+                i = int(np.argmax(bad))
+                raise ParameterError(
+                    f"elevation[{i + 1}].height",
+                    f"gives a grade of {gval[i] * 100:.1f} %, outside ±{MAX_GRADE * 100:g} %",
+                    at("elevation", i + 1),
+                )
         else:
-            grades = data.get("grades") or [{"from": 0.0, "grade": 0.0}]
-            gpos = np.array(
-                [q(g.get("from", 0.0), "m", f"grades[{i}].from") for i, g in enumerate(grades)]
-            )
-            gval = np.array(
-                [
-                    q(g.get("grade", 0.0), "dimensionless", f"grades[{i}].grade")
-                    for i, g in enumerate(grades)
-                ]
-            )
-        limits = data.get("limits") or [{"from": 0.0, "speed": MAX_SPEED}]
-        lpos = np.array(
-            [q(x.get("from", 0.0), "m", f"limits[{i}].from") for i, x in enumerate(limits)]
-        )
-        lval = []
-        for i, x in enumerate(limits):
-            if "speed" not in x:
-                raise ParameterError(f"limits[{i}].speed", "missing", where)
-            lval.append(q(x["speed"], "m/s", f"limits[{i}].speed"))
+            grades = f.grades or [_GradeEntry(**{"from": 0.0, "grade": 0.0})]
+            gpos = np.array([g.from_ for g in grades])
+            gval = np.array([g.grade for g in grades])
+        limits = f.limits or [_LimitEntry(**{"from": 0.0, "speed": None})]
+        lpos = np.array([x.from_ for x in limits])
+        lval = np.array([MAX_SPEED if x.speed is None else x.speed for x in limits])
         return cls(
             length=length,
             grade_positions=gpos,
             grades=gval,
             limit_positions=lpos,
-            speed_limits=np.array(lval),
+            speed_limits=lval,
             stop_positions=np.array(spos),
             dwell_times=np.array(sdw),
             stop_names=tuple(snames),
-            name=str(data.get("name", "route")),
-            description=str(data.get("description", "")),
-            source=str(data.get("source", "")),
+            name=f.name if f.name is not None else "route",
+            description=f.description or "",
+            source=f.source or "",
             where=where,
         )
 
     @classmethod
     def from_toml(cls, path: str | Path) -> Route:
         """Load a route from a TOML file."""
-        p = Path(path)
-        try:
-            data = tomllib.loads(p.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise ParameterError("route", f"file not found: {p}") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise ParameterError("route", f"invalid TOML: {exc}", str(p)) from None
-        return cls.from_dict(data, where=str(p))
+        data, text = read_toml(path, "route")
+        return cls.from_dict(data, where=str(Path(path)), text=text)
 
     @classmethod
     def from_csv(cls, path: str | Path, name: str | None = None) -> Route:
         """Load a route from CSV: ``position_m, grade, speed_limit_kmh, stop, dwell_s``.
 
         Each row is a point of change: a new grade (``grade`` as a number or ``"5 %"``), a new
-        speed limit, and/or a stop named ``stop``. The last row must be a stop (the end).
+        speed limit, and/or a stop named ``stop``. The last row must be a stop (the end). The
+        ``speed_limit_kmh`` column is required and its first row must give the limit at 0 m
+        (``none`` for no limit), so that a file without limits is never read as "no limit".
         """
         p = Path(path)
-        try:
-            text = p.read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise ParameterError("route", f"file not found: {p}") from None
+        text = read_text(p, "route")
         return cls.from_csv_text(text, name=name or p.stem, where=str(p))
 
     @classmethod
     def from_csv_text(cls, text: str, name: str = "route", where: str | None = None) -> Route:
         """Parse route CSV text (see :meth:`from_csv`)."""
-        reader = csv.DictReader(io.StringIO(text))
-        need = {"position_m"}
-        cols = set(reader.fieldnames or [])
-        if not need <= cols:
-            raise ParameterError("position_m", "CSV needs a position_m column", where)
-        known = {"position_m", "grade", "speed_limit_kmh", "stop", "dwell_s"}
-        if cols - known:
+        w = where or "csv"
+        try:
+            rows = list(csv.reader(io.StringIO(text)))
+        except csv.Error as exc:
+            raise ParameterError("route", f"invalid CSV: {exc}", w) from None
+        header_line = next((i for i, r in enumerate(rows) if any(c.strip() for c in r)), None)
+        if header_line is None:
             raise ParameterError(
-                sorted(cols - known)[0], f"unknown CSV column; allowed: {sorted(known)}", where
+                "position_m", f"empty CSV; needs the columns {', '.join(CSV_COLUMNS)}", w
             )
+        header = [c.strip() for c in rows[header_line]]
+        wh = f"{w}, line {header_line + 1}"
+        for col in header:
+            if col not in CSV_COLUMNS:
+                raise ParameterError(
+                    col or "(blank)", f"unknown CSV column; {did_you_mean(col, CSV_COLUMNS)}", wh
+                )
+        dup = [c for c in header if header.count(c) > 1]
+        if dup:
+            raise ParameterError(dup[0], "CSV column given twice", wh)
+        for col in ("position_m", "speed_limit_kmh", "stop"):
+            if col not in header:
+                hint = (
+                    " (a value in the first row; 'none' for no limit)"
+                    if col == "speed_limit_kmh"
+                    else ""
+                )
+                raise ParameterError(col, f"missing CSV column{hint}", wh)
         gpos, gval, lpos, lval, spos, sdw, snames = [], [], [], [], [], [], []
         last = -np.inf
-        for row in reader:
-            line = reader.line_num
-            wl = f"{where or 'csv'}, line {line}"
-            pos = parse_quantity((row.get("position_m") or "").strip(), "m", "position_m", wl)
+        first = True
+        for k, cells in enumerate(rows[header_line + 1 :], start=header_line + 2):
+            if not any(c.strip() for c in cells):
+                continue
+            wl = f"{w}, line {k}"
+            if len(cells) > len(header):
+                raise ParameterError("row", f"{len(cells)} cells but {len(header)} columns", wl)
+            row = dict(zip(header, (c.strip() for c in cells), strict=False))
+            raw = row.get("position_m", "")
+            if not raw:
+                raise ParameterError("position_m", "missing (every row needs a position)", wl)
+            pos = _finite(parse_quantity(raw, "m", "position_m", wl), "position_m", wl)
             if pos < last:
                 raise ParameterError("position_m", f"positions must not decrease (got {pos})", wl)
+            if first and pos != 0.0:
+                raise ParameterError("position_m", f"the first row must be at 0 m (got {pos})", wl)
             last = pos
-            g = (row.get("grade") or "").strip()
+            g = row.get("grade", "")
             if g:
                 gpos.append(pos)
-                gval.append(parse_quantity(g, "dimensionless", "grade", wl))
-            lim = (row.get("speed_limit_kmh") or "").strip()
+                gval.append(_finite(parse_quantity(g, "dimensionless", "grade", wl), "grade", wl))
+            lim = row.get("speed_limit_kmh", "")
             if lim:
                 lpos.append(pos)
-                lval.append(parse_quantity(lim, "km/h", "speed_limit_kmh", wl) / 3.6)
-            stop = (row.get("stop") or "").strip()
+                if lim.lower() in NO_LIMIT_WORDS:
+                    lval.append(MAX_SPEED)
+                else:
+                    v = parse_quantity(lim, "km/h", "speed_limit_kmh", wl)
+                    lval.append(_finite(v, "speed_limit_kmh", wl) / 3.6)
+            elif first:
+                raise ParameterError(
+                    "speed_limit_kmh", "the first row must give the limit ('none' for no limit)", wl
+                )
+            stop = row.get("stop", "")
+            dw = row.get("dwell_s", "")
             if stop:
                 spos.append(pos)
                 snames.append(stop)
-                dw = (row.get("dwell_s") or "").strip()
-                sdw.append(parse_quantity(dw, "s", "dwell_s", wl) if dw else 0.0)
+                sdw.append(
+                    _finite(parse_quantity(dw, "s", "dwell_s", wl), "dwell_s", wl) if dw else 0.0
+                )
+            elif dw:
+                raise ParameterError(
+                    "dwell_s", "a dwell time needs a stop name in the same row", wl
+                )
+            first = False
         if not spos:
-            raise ParameterError("stop", "the CSV names no stop (the last row must be one)", where)
+            raise ParameterError("stop", "the CSV names no stop (the last row must be one)", w)
+        if spos[-1] != last:
+            raise ParameterError("stop", f"the last row ({last} m) must be a stop (the end)", w)
         return cls(
             length=spos[-1],
             grade_positions=np.array(gpos or [0.0]),
             grades=np.array(gval or [0.0]),
-            limit_positions=np.array(lpos or [0.0]),
-            speed_limits=np.array(lval or [MAX_SPEED]),
+            limit_positions=np.array(lpos),
+            speed_limits=np.array(lval),
             stop_positions=np.array(spos),
             dwell_times=np.array(sdw),
             stop_names=tuple(snames),
             name=name,
             where=where,
         )
+
+
+def _finite(x: float, field_name: str, where: str) -> float:
+    if not np.isfinite(x):
+        raise ParameterError(field_name, f"must be finite (got {x})", where)
+    return x
+
+
+# ---- the TOML schema ---------------------------------------------------------------------------
+class _StopEntry(FileTable):
+    name: str | None = None
+    position: quantity("m")  # type: ignore[valid-type]
+    dwell: quantity("s") = None  # type: ignore[valid-type]
+
+
+class _GradeEntry(FileTable):
+    from_: quantity("m") = pydantic.Field(default=0.0, alias="from")  # type: ignore[valid-type]
+    grade: quantity("dimensionless")  # type: ignore[valid-type]
+
+
+class _ElevationEntry(FileTable):
+    position: quantity("m")  # type: ignore[valid-type]
+    height: quantity("m")  # type: ignore[valid-type]
+
+
+class _LimitEntry(FileTable):
+    from_: quantity("m") = pydantic.Field(default=0.0, alias="from")  # type: ignore[valid-type]
+    speed: quantity("m/s", none_words=NO_LIMIT_WORDS)  # type: ignore[valid-type]
+
+
+class _RouteFile(FileTable):
+    name: str | None = None
+    description: str | None = None
+    source: str | None = None
+    length: quantity("m") = None  # type: ignore[valid-type]
+    default_dwell: quantity("s") = None  # type: ignore[valid-type]
+    stops: list[_StopEntry] = pydantic.Field(min_length=1)
+    grades: list[_GradeEntry] | None = None
+    elevation: list[_ElevationEntry] | None = None
+    limits: list[_LimitEntry] | None = None
 
 
 def _routes_dir() -> Any:
@@ -361,8 +450,9 @@ def route_preset(name: str) -> Route:
     key = name.strip().lower().replace("_", "-")
     if key not in route_names():
         raise UnknownPresetError("route", name, route_names())
-    data = tomllib.loads((_routes_dir() / f"{key}.toml").read_text(encoding="utf-8"))
-    return Route.from_dict(data, where=f"route preset {key}")
+    text = (_routes_dir() / f"{key}.toml").read_text(encoding="utf-8")
+    where = f"route preset {key}"
+    return Route.from_dict(parse_toml(text, "route", where), where=where, text=text)
 
 
 def load_route(spec: str | Path | Route) -> Route:

@@ -7,7 +7,6 @@ Presets are TOML files in ``tractive/data/vehicles/`` with their sources.
 from __future__ import annotations
 
 import itertools
-import tomllib
 from functools import cache
 from importlib import resources
 from pathlib import Path
@@ -17,8 +16,9 @@ import numpy as np
 import tomli_w
 from pydantic import Field, field_validator, model_validator
 
+from tractive._files import parse_toml, read_toml
 from tractive._model import TractiveModel
-from tractive.errors import ParameterError, UnknownPresetError
+from tractive.errors import ParameterError, UnknownPresetError, did_you_mean
 from tractive.units import parse_quantity
 
 STANDARD_GRAVITY = 9.80665
@@ -60,9 +60,16 @@ def _parse_pairs(value: Any, field: str, keys: tuple[str, str], units: tuple[str
     """Turn ``[{from="20 km/h", efficiency=0.85}, ...]`` or ``[(v, x), ...]`` into float pairs."""
     if value is None:
         return ()
+    if not isinstance(value, list | tuple):
+        raise ParameterError(field, f"expected a list of pairs {keys}, got {value!r}")
     out = []
     for i, item in enumerate(value):
         if isinstance(item, dict):
+            extra = [k for k in item if k not in keys]
+            if extra:
+                raise ParameterError(
+                    f"{field}[{i}].{extra[0]}", f"unknown key; {did_you_mean(extra[0], keys)}"
+                )
             missing = [k for k in keys if k not in item]
             if missing:
                 raise ParameterError(f"{field}[{i}]", f"needs keys {keys}, missing {missing}")
@@ -72,12 +79,14 @@ def _parse_pairs(value: Any, field: str, keys: tuple[str, str], units: tuple[str
                 a, b = item
             except (TypeError, ValueError):
                 raise ParameterError(f"{field}[{i}]", f"expected a pair {keys}") from None
-        out.append(
-            (
-                parse_quantity(a, units[0], f"{field}[{i}].{keys[0]}"),
-                parse_quantity(b, units[1], f"{field}[{i}].{keys[1]}"),
-            )
+        pair = (
+            parse_quantity(a, units[0], f"{field}[{i}].{keys[0]}"),
+            parse_quantity(b, units[1], f"{field}[{i}].{keys[1]}"),
         )
+        for key, x in zip(keys, pair, strict=True):
+            if not np.isfinite(x):
+                raise ParameterError(f"{field}[{i}].{key}", f"must be finite (got {x})")
+        out.append(pair)
     return tuple(out)
 
 
@@ -228,14 +237,8 @@ class Vehicle(TractiveModel):
     @classmethod
     def from_toml(cls, path: str | Path) -> Vehicle:
         """Load a vehicle from a TOML file; quantities may carry units (``"12 t"``)."""
-        p = Path(path)
-        try:
-            data = tomllib.loads(p.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise ParameterError("vehicle", f"file not found: {p}") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise ParameterError("vehicle", f"invalid TOML: {exc}", str(p)) from None
-        return cls.from_dict(data, where=str(p))
+        data, text = read_toml(path, "vehicle")
+        return cls.from_dict(data, where=str(Path(path)), text=text)
 
     def to_toml(self, path: str | Path | None = None) -> str:
         """TOML text with explicit SI units; written to ``path`` when given."""
@@ -275,9 +278,9 @@ def preset(name: str) -> Vehicle:
     key = name.strip().lower().replace("_", "-")
     if key not in preset_names():
         raise UnknownPresetError("vehicle", name, preset_names())
-    res = _preset_dir() / f"{key}.toml"
-    data = tomllib.loads(res.read_text(encoding="utf-8"))
-    return Vehicle.from_dict(data, where=f"preset {key}")
+    text = (_preset_dir() / f"{key}.toml").read_text(encoding="utf-8")
+    where = f"preset {key}"
+    return Vehicle.from_dict(parse_toml(text, "vehicle", where), where=where, text=text)
 
 
 def load_vehicle(spec: str | Path | Vehicle) -> Vehicle:

@@ -1,0 +1,124 @@
+"""Reading input files so that every failure is a one-line :class:`ParameterError`.
+
+Missing files, directories, unreadable or non-UTF-8 bytes and TOML syntax errors are reported
+with the file (and the line where known); :func:`line_of` finds the line of a key in TOML text
+so that schema errors can name it too.
+"""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from tractive.errors import ParameterError
+
+_TOML_AT = re.compile(r"\s*\(at line (\d+), column (\d+)\)\s*$")
+_TOML_END = re.compile(r"\s*\(at end of document\)\s*$")
+
+
+def read_text(path: str | Path, kind: str) -> str:
+    """The UTF-8 text of the file at ``path`` (a leading byte-order mark is dropped).
+
+    ``kind`` (``"vehicle"``, ``"route"``, ...) is the field named in the error.
+    """
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except FileNotFoundError:
+        raise ParameterError(kind, f"file not found: {p}") from None
+    except IsADirectoryError:
+        raise ParameterError(kind, f"is a directory, not a file: {p}") from None
+    except PermissionError:
+        raise ParameterError(kind, f"permission denied: {p}") from None
+    except (OSError, ValueError) as exc:  # e.g. a name too long, an embedded NUL
+        raise ParameterError(
+            kind, f"cannot read {p}: {getattr(exc, 'strerror', None) or exc}"
+        ) from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data[: exc.start].count(b"\n") + 1
+        raise ParameterError(
+            kind,
+            f"not UTF-8 text (byte {exc.start} is {data[exc.start]:#04x})",
+            f"{p}, line {line}",
+        ) from None
+    return text.removeprefix("\ufeff")
+
+
+def parse_toml(text: str, kind: str, where: str) -> dict[str, Any]:
+    """Parse TOML text; syntax errors name ``where`` and the line."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        msg = str(exc)
+        m = _TOML_AT.search(msg)
+        if m:
+            where = f"{where}, line {m.group(1)}"
+            msg = msg[: m.start()]
+        elif _TOML_END.search(msg):
+            msg = _TOML_END.sub(" at the end of the file", msg)
+        raise ParameterError(kind, f"invalid TOML: {msg}", where) from None
+    except RecursionError:
+        raise ParameterError(kind, "invalid TOML: nested too deeply", where) from None
+
+
+def read_toml(path: str | Path, kind: str) -> tuple[dict[str, Any], str]:
+    """Parsed TOML of the file at ``path`` and its text."""
+    text = read_text(path, kind)
+    return parse_toml(text, kind, str(Path(path))), text
+
+
+_ARRAY_HEADER = re.compile(r"^\s*\[\[\s*([^\[\]]+?)\s*\]\]")
+_HEADER = re.compile(r"^\s*\[\s*([^\[\]]+?)\s*\]")
+_KEY = re.compile(r"""^\s*("[^"]*"|'[^']*'|[A-Za-z0-9_-]+)\s*=""")
+
+
+def _parts(name: str) -> list[str]:
+    return [p.strip().strip("\"'") for p in name.split(".")]
+
+
+def line_of(text: str | None, loc: tuple[str | int, ...]) -> int | None:
+    """Best-effort line number (1-based) of the key or table at ``loc`` in TOML ``text``.
+
+    ``loc`` is a path such as ``("simulation", "duraton")`` or ``("classes", 1, "law")``.
+    Returns the line of the deepest key or table header on that path, or None.
+    """
+    if not text or not loc:
+        return None
+    counts: dict[tuple[str | int, ...], int] = {}
+    table: tuple[str | int, ...] = ()
+    best: tuple[int, int] | None = None  # (matched depth, line)
+
+    def consider(path: tuple[str | int, ...], line: int) -> None:
+        nonlocal best
+        n = len(path)
+        if n and tuple(loc[:n]) == path and (best is None or n > best[0]):
+            best = (n, line)
+
+    for i, raw in enumerate(text.splitlines(), start=1):
+        m = _ARRAY_HEADER.match(raw)
+        if m:
+            base: tuple[str | int, ...] = tuple(_parts(m.group(1)))
+            k = counts.get(base, 0)
+            counts[base] = k + 1
+            table = (*base, k)
+            consider(table, i)
+            continue
+        m = _HEADER.match(raw)
+        if m:
+            table = tuple(_parts(m.group(1)))
+            consider(table, i)
+            continue
+        m = _KEY.match(raw)
+        if m:
+            consider((*table, m.group(1).strip("\"'")), i)
+    return best[1] if best else None
+
+
+def where_at(where: str, text: str | None, loc: tuple[str | int, ...]) -> str:
+    """``where`` with ``, line N`` added when the line of ``loc`` is found in ``text``."""
+    line = line_of(text, loc)
+    return f"{where}, line {line}" if line else where
