@@ -81,7 +81,7 @@ def test_toml_round_trip(tmp_path):
 def test_toml_error_names_file(tmp_path):
     path = tmp_path / "bad.toml"
     path.write_text('empty_mass = "-3 t"\nmax_power = "1 kW"\nline_speed = 10\n')
-    with pytest.raises(ParameterError, match=r"bad.toml: empty_mass"):
+    with pytest.raises(ParameterError, match=r"bad.toml, line 1: empty_mass"):
         Vehicle.from_toml(path)
     with pytest.raises(ParameterError, match="file not found"):
         Vehicle.from_toml(tmp_path / "none.toml")
