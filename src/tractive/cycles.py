@@ -6,6 +6,8 @@ in ``tractive/data/cycles/``. CSV columns: ``time_s, speed_mps`` and optionally 
 
 from __future__ import annotations
 
+import csv
+import io
 from dataclasses import dataclass
 from functools import cache
 from importlib import resources
@@ -15,7 +17,13 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from tractive.errors import ParameterError, UnknownPresetError
+from tractive._files import read_text
+from tractive.errors import ParameterError, UnknownPresetError, did_you_mean
+from tractive.route import check_grade
+from tractive.units import parse_quantity
+
+CSV_COLUMNS = ("time_s", "speed_mps", "grade")
+"""Columns of a cycle CSV (``grade`` optional, tan α; limits: ``tractive.route.MAX_GRADE``)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -45,8 +53,7 @@ class DriveCycle:
             raise ParameterError("time_s", "times must be finite and increasing", w)
         if not np.all(np.isfinite(self.speed)) or np.any(self.speed < 0):
             raise ParameterError("speed_mps", "speeds must be finite and >= 0 m/s", w)
-        if np.any(np.abs(self.grade) > 0.5):
-            raise ParameterError("grade", "must be in [-0.5, 0.5]", w)
+        check_grade(self.grade, "grade", w)
 
     @property
     def duration(self) -> float:
@@ -60,28 +67,99 @@ class DriveCycle:
 
     @classmethod
     def from_csv(cls, path: str | Path, name: str | None = None) -> DriveCycle:
-        """Load a cycle from CSV with columns ``time_s, speed_mps[, grade]``."""
+        """Load a cycle from CSV with columns ``time_s, speed_mps[, grade]``.
+
+        Cells are numbers (``grade`` may also be ``"5 %"``); errors name the file, the line
+        and the column.
+        """
         p = Path(path)
-        try:
-            df = pd.read_csv(p)
-        except FileNotFoundError:
-            raise ParameterError("cycle", f"file not found: {p}") from None
-        return cls.from_frame(df, name=name or p.stem, where=str(p))
+        text = read_text(p, "cycle")
+        return cls.from_csv_text(text, name=name or p.stem, where=str(p))
 
     @classmethod
-    def from_frame(cls, df: pd.DataFrame, name: str = "cycle", where: str | None = None) -> Any:
-        """Build from a DataFrame with columns ``time_s, speed_mps[, grade]``."""
+    def from_csv_text(cls, text: str, name: str = "cycle", where: str | None = None) -> DriveCycle:
+        """Parse cycle CSV text (see :meth:`from_csv`)."""
+        w = where or "csv"
+        try:
+            rows = [(i, r) for i, r in enumerate(csv.reader(io.StringIO(text)), start=1)]
+        except csv.Error as exc:
+            raise ParameterError("cycle", f"invalid CSV: {exc}", w) from None
+        rows = [(i, r) for i, r in rows if any(c.strip() for c in r)]
+        if not rows:
+            raise ParameterError(
+                "time_s", "empty CSV; needs the columns time_s, speed_mps[, grade]", w
+            )
+        (hline, header), body = rows[0], rows[1:]  # header: first non-blank row
+        for i, cells in body:
+            if len(cells) != len(header):
+                raise ParameterError(
+                    "row", f"{len(cells)} cells but {len(header)} columns", f"{w}, line {i}"
+                )
+        df = pd.DataFrame([cells for _, cells in body], columns=header, dtype=object)
+        return cls.from_frame(df, name=name, where=where, lines=[hline] + [i for i, _ in body])
+
+    @classmethod
+    def from_frame(
+        cls,
+        df: pd.DataFrame,
+        name: str = "cycle",
+        where: str | None = None,
+        lines: list[int] | None = None,
+    ) -> Any:
+        """Build from a DataFrame with columns ``time_s, speed_mps[, grade]``.
+
+        Cells may be numbers or text (as read from CSV). ``lines`` are the line numbers of
+        the header and of each row in ``where`` (default: 1, 2, 3, ...).
+        """
+        w = where or "table"
+        lines = lines if lines is not None else list(range(1, len(df) + 2))
+        wh, rows = f"{w}, line {lines[0]}", lines[1:]
+        cols = [str(c).strip() for c in df.columns]
+        df = df.set_axis(cols, axis=1)
         for col in ("time_s", "speed_mps"):
-            if col not in df.columns:
-                raise ParameterError(col, "missing column (need time_s, speed_mps[, grade])", where)
-        grade = df["grade"].to_numpy(float) if "grade" in df.columns else np.zeros(len(df))
+            if col not in cols:
+                raise ParameterError(col, "missing column (need time_s, speed_mps[, grade])", wh)
+        for col in cols:
+            if col not in CSV_COLUMNS:
+                raise ParameterError(
+                    col or "(blank)", f"unknown CSV column; {did_you_mean(col, CSV_COLUMNS)}", wh
+                )
+        if len(set(cols)) != len(cols):
+            raise ParameterError("columns", f"a column is given twice ({cols})", wh)
+        units = {"time_s": "s", "speed_mps": "m/s", "grade": "dimensionless"}
+        arrays = {c: _column(df[c], c, units[c], w, rows) for c in units if c in cols}
         return cls(
-            time=df["time_s"].to_numpy(float),
-            speed=df["speed_mps"].to_numpy(float),
-            grade=grade,
+            time=arrays["time_s"],
+            speed=arrays["speed_mps"],
+            grade=arrays.get("grade", np.zeros(len(df))),
             name=name,
             where=where,
         )
+
+
+def _column(series: pd.Series, col: str, unit: str, where: str, lines: list[int]) -> np.ndarray:
+    """A column as finite floats; the first bad cell is reported with its line."""
+    out = np.empty(len(series))
+    for i, cell in enumerate(series.tolist()):
+        wl = f"{where}, line {lines[i]}"
+        if isinstance(cell, str):
+            cell = cell.strip()
+            if not cell:
+                raise ParameterError(col, "empty cell (a number is needed)", wl)
+            try:
+                x = float(cell)
+            except ValueError:
+                x = parse_quantity(cell, unit, col, wl) if col == "grade" else _bad(cell, col, wl)
+        else:
+            x = parse_quantity(cell, unit, col, wl)
+        if not np.isfinite(x):
+            raise ParameterError(col, f"must be finite (got {cell!r})", wl)
+        out[i] = x
+    return out
+
+
+def _bad(cell: str, col: str, where: str) -> float:
+    raise ParameterError(col, f"cannot read {cell!r} as a number", where)
 
 
 def _dir() -> Any:
