@@ -13,7 +13,6 @@ Scenario files are TOML (see ``docs/microsim.md`` and ``tractive sim --help``).
 from __future__ import annotations
 
 import itertools
-import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -26,10 +25,9 @@ from tractive import kernel as K
 from tractive import micro_kernel as M
 from tractive.energy import J_PER_KWH
 from tractive.errors import ParameterError
-from tractive.route import Route, load_route
+from tractive.route import Route
 from tractive.trip import DriverOptions, _tables, parameter_rows, simulate, vehicle_fields
-from tractive.units import parse_quantity
-from tractive.vehicle import Vehicle, load_vehicle
+from tractive.vehicle import Vehicle
 
 Law = Literal["driver", "timetable", "fixed-block", "cbtc", "trace"]
 LAW_CODES = {
@@ -797,141 +795,27 @@ def _result(
     )
 
 
-# ---- scenario files ----------------------------------------------------------------------------
-def _q(table: dict[str, Any], key: str, unit: str, where: str, default: Any = None) -> Any:
-    if key not in table:
-        return default
-    value = table[key]
-    if isinstance(value, str) and value.strip().lower() in ("inf", "infinity", "brick-wall"):
-        return float("inf")
-    return parse_quantity(value, unit, key, where)
-
-
+# ---- scenario files (the schema and loader live in tractive.scenario_file) -------------------
 def scenario_from_dict(
-    data: dict[str, Any], where: str = "scenario", base: Path | None = None
+    data: dict[str, Any], where: str = "scenario", base: Path | None = None, text: str | None = None
 ) -> Scenario:
-    """Build a scenario from parsed TOML (see ``docs/microsim.md``)."""
-    base = base or Path(".")
-    line = data.get("line", {})
-    if "route" in line:
-        spec = str(line["route"])
-        path = base / spec
-        route = load_route(str(path) if path.exists() else spec)
-    else:
-        length = _q(line, "length", "m", where)
-        if length is None:
-            raise ParameterError("line.length", "give line.route or line.length", where)
-        route = Route.simple(
-            length,
-            grade=_q(line, "grade", "dimensionless", where, 0.0),
-            speed_limit=_q(line, "speed_limit", "m/s", where, 150.0),
-        )
-    classes = []
-    raw_classes = data.get("classes") or []
-    if not raw_classes:
-        raise ParameterError("classes", "needs at least one [[classes]] table", where)
-    for i, c in enumerate(raw_classes):
-        w = f"{where}, classes[{i}]"
-        if "vehicle" not in c:
-            raise ParameterError("vehicle", "missing", w)
-        vspec = str(c["vehicle"])
-        vpath = base / vspec
-        veh = load_vehicle(str(vpath) if vpath.exists() else vspec)
-        classes.append(
-            VehicleClass(
-                name=str(c.get("name", veh.name)),
-                vehicle=veh,
-                law=c.get("law", "driver"),
-                reaction_time=_q(c, "reaction_time", "s", w),
-                emergency_deceleration=_q(c, "emergency_deceleration", "m/s**2", w),
-                failure_deceleration=_q(c, "failure_deceleration", "m/s**2", w),
-                comfort_time=_q(c, "comfort_time", "s", w, 0.0),
-                comfort_deceleration=_q(c, "comfort_deceleration", "m/s**2", w),
-                min_gap=_q(c, "min_gap", "m", w, 0.0),
-                sighting_margin=_q(c, "sighting_margin", "m", w, 150.0),
-                share=float(c.get("share", 1.0)),
-                entry_speed=_q(c, "entry_speed", "m/s", w),
-                automatic_brake=bool(c.get("automatic_brake", False)),
-            )
-        )
-    dm = data.get("demand", {})
-    w = f"{where}, demand"
-    demand = Demand(
-        kind=dm.get("kind", "max"),
-        vehicles=int(dm["vehicles"]) if "vehicles" in dm else None,
-        flow=_q(dm, "flow", "1/s", w, 0.0),
-        headways=dm.get("headways", "constant"),
-        seed=dm.get("seed"),
-        start=_q(dm, "start", "s", w, 0.0),
-        headway=_q(dm, "headway", "s", w, 0.0),
-        departures=tuple(parse_quantity(x, "s", "departures", w) for x in dm.get("departures", [])),
-        initial_speed=_q(dm, "initial_speed", "m/s", w, 0.0),
-        initial_gap=_q(dm, "initial_gap", "m", w),
-    )
-    lights = tuple(
-        TrafficLight(
-            position=_q(lt, "position", "m", f"{where}, lights[{i}]", 0.0),
-            red=_q(lt, "red", "s", f"{where}, lights[{i}]", 30.0),
-            green=_q(lt, "green", "s", f"{where}, lights[{i}]", 30.0),
-            offset=_q(lt, "offset", "s", f"{where}, lights[{i}]", 0.0),
-        )
-        for i, lt in enumerate(data.get("lights", []))
-    )
-    det = data.get("detectors", {})
-    sim = data.get("simulation", {})
-    w = f"{where}, simulation"
-    return Scenario(
-        route=route,
-        classes=tuple(classes),
-        demand=demand,
-        duration=_q(sim, "duration", "s", w, 3600.0),
-        dt=_q(sim, "dt", "s", w, 0.5),
-        ring=bool(line.get("ring", False)),
-        lights=lights,
-        detectors=tuple(
-            parse_quantity(x, "m", "detectors.points", where) for x in det.get("points", [])
-        ),
-        sections=tuple(
-            (
-                parse_quantity(a, "m", "detectors.sections", where),
-                parse_quantity(b, "m", "detectors.sections", where),
-            )
-            for a, b in det.get("sections", [])
-        ),
-        interval=_q(det, "interval", "s", where, 60.0),
-        block_length=_q(line, "block_length", "m", where),
-        aspects=int(line.get("aspects", 3)),
-        trajectories=bool(sim.get("trajectories", False)),
-        trajectory_every=int(sim.get("trajectory_every", 10)),
-        name=str(data.get("name", "scenario")),
-    )
+    """Build a scenario from parsed TOML (``docs/microsim.md``, :mod:`tractive.scenario_file`)."""
+    from tractive import scenario_file
+
+    sc: Scenario = scenario_file.scenario_from_dict(data, where, base, text)
+    return sc
 
 
 def scenario_names() -> list[str]:
     """Names of the built-in example scenarios (``tractive/data/scenarios``)."""
-    from importlib import resources
+    from tractive import scenario_file
 
-    folder = resources.files("tractive") / "data" / "scenarios"
-    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+    return scenario_file.scenario_names()
 
 
 def load_scenario(path: str | Path) -> Scenario:
     """Load a scenario TOML file, or a built-in scenario by name (see :func:`scenario_names`)."""
-    p = Path(path)
-    if not p.exists() and not str(path).endswith(".toml"):
-        from importlib import resources
+    from tractive import scenario_file
 
-        from tractive.errors import UnknownPresetError
-
-        if str(path) not in scenario_names():
-            raise UnknownPresetError("scenario", str(path), scenario_names())
-        res = resources.files("tractive") / "data" / "scenarios" / f"{path}.toml"
-        data = tomllib.loads(res.read_text(encoding="utf-8"))
-        return scenario_from_dict(data, where=f"scenario {path}")
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ParameterError("scenario", f"file not found: {p}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError("scenario", f"invalid TOML: {exc}", str(p)) from None
-    return scenario_from_dict(data, where=str(p), base=p.parent)
+    sc: Scenario = scenario_file.load_scenario(path)
+    return sc
