@@ -12,7 +12,8 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
-from tractive.errors import InfeasibleError, ParameterError
+from tractive.errors import InfeasibleError
+from tractive.route import check_grade
 from tractive.vehicle import STANDARD_GRAVITY, Vehicle
 
 ArrayLike = Any
@@ -165,9 +166,7 @@ def equilibrium_speed(
     :class:`~tractive.errors.InfeasibleError` (or gives 0 with ``on_infeasible="zero"``). With no
     resistance growing with speed the result can be ``inf``.
     """
-    g = np.asarray(grade, dtype=float)
-    if np.any(~np.isfinite(g)) or np.any(np.abs(g) > 1.0):
-        raise ParameterError("grade", "must be in [-100 %, 100 %]")
+    g = check_grade(grade)  # the one grade range of routes, cycles and the CLI
     out = np.array([_equilibrium_one(vehicle, float(x), 1000.0) for x in g.reshape(-1)])
     bad = np.isnan(out)
     if np.any(bad):

@@ -186,9 +186,10 @@ def _given(table: FileTable, rename: dict[str, str] | None = None) -> dict[str, 
 
 
 def _resolve(spec: str, base: Path) -> str:
-    """A file next to the scenario when it exists there, else ``spec`` (preset or path)."""
+    """A path relative to the scenario's folder when it exists there or names a file
+    (``.toml``, ``.csv``), else ``spec`` (a preset name)."""
     path = base / spec
-    return str(path) if path.exists() else spec
+    return str(path) if path.exists() or spec.lower().endswith((".toml", ".csv")) else spec
 
 
 class _Builder:
