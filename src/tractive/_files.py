@@ -105,6 +105,7 @@ def line_of(text: str | None, loc: tuple[str | int, ...]) -> int | None:
             k = counts.get(base, 0)
             counts[base] = k + 1
             table = (*base, k)
+            consider(base, i)  # the array itself (e.g. an unknown [[limit]])
             consider(table, i)
             continue
         m = _HEADER.match(raw)
