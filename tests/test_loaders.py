@@ -127,14 +127,29 @@ VALID_SCENARIO = {
 }
 
 
+def _table_keys(table: str) -> list[str]:
+    model = ScenarioFile.model_fields[table].annotation
+    model = getattr(model, "__args__", (model,))[0]
+    return list(model.model_fields)
+
+
+def test_the_base_of_the_mutations_is_valid(tmp_path):
+    path = tmp_path / "valid.toml"
+    path.write_text(tomli_w.dumps(VALID_SCENARIO))
+    sc = load_scenario(path)
+    assert sc.route.length == 1000.0 and sc.lights[0].position == 500.0
+
+
 @FUZZ
 @given(
-    table=st.sampled_from(["line", "classes", "demand", "lights", "detectors", "simulation"]),
-    key=KEYS,
-    value=VALUES,
+    table_key=st.sampled_from(["line", "classes", "demand", "lights", "detectors", "simulation"])
+    .flatmap(lambda t: st.tuples(st.just(t), st.sampled_from(_table_keys(t)) | KEYS)),
+    value=VALUES | SCALARS,
 )
-def test_one_mutated_key_of_a_valid_scenario(tmp_path, table, key, value):
-    """A valid scenario with one key set to a random value: it loads or fails typed."""
+def test_one_mutated_key_of_a_valid_scenario(tmp_path, table_key, value):
+    """A valid scenario with one key (mostly a known one) set to a random value: it loads or
+    fails typed."""
+    table, key = table_key
     doc = {k: (list(v) if isinstance(v, list) else dict(v)) if k != "name" else v
            for k, v in VALID_SCENARIO.items()}  # fmt: skip
     target = doc[table][0] if isinstance(doc[table], list) else doc[table]
