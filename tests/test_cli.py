@@ -95,7 +95,8 @@ def test_run_with_vehicle_and_route_files(tmp_path):
     [
         (("vmax", "--vehicle", "hovercraft"), "vehicle: unknown preset"),
         (("vmax", "--vehicle", "tram", "--grade", "steep"), "grade: cannot read"),
-        (("vmax", "--vehicle", "tram", "--grade", "60%"), "grade: tram cannot climb"),
+        (("vmax", "--vehicle", "tram", "--grade", "40%"), "grade: tram cannot climb"),
+        (("vmax", "--vehicle", "tram", "--grade", "60%"), "grade: must be in [-50 %, 50 %]"),
         (("run", "--vehicle", "tram", "--route", "tram-line", "--dt", "-1"), "dt: must be in"),
         (("run", "--vehicle", "tram", "--route", "tram-line", "--dt", "5 m"), "dt:"),
         (("run", "--vehicle", "tram", "--route", "x.csv"), "route: file not found"),

@@ -90,9 +90,7 @@ SCALARS = st.one_of(
 )
 VALUES = st.recursive(
     SCALARS,
-    lambda kids: st.one_of(
-        st.lists(kids, max_size=4), st.dictionaries(KEYS, kids, max_size=4)
-    ),
+    lambda kids: st.one_of(st.lists(kids, max_size=4), st.dictionaries(KEYS, kids, max_size=4)),
     max_leaves=20,
 )
 TOML_DOCS = st.dictionaries(KEYS, VALUES, max_size=6)
@@ -142,8 +140,9 @@ def test_the_base_of_the_mutations_is_valid(tmp_path):
 
 @FUZZ
 @given(
-    table_key=st.sampled_from(["line", "classes", "demand", "lights", "detectors", "simulation"])
-    .flatmap(lambda t: st.tuples(st.just(t), st.sampled_from(_table_keys(t)) | KEYS)),
+    table_key=st.sampled_from(
+        ["line", "classes", "demand", "lights", "detectors", "simulation"]
+    ).flatmap(lambda t: st.tuples(st.just(t), st.sampled_from(_table_keys(t)) | KEYS)),
     value=VALUES | SCALARS,
 )
 def test_one_mutated_key_of_a_valid_scenario(tmp_path, table_key, value):
@@ -201,7 +200,7 @@ def test_bad_files_of_every_loader(tmp_path, kind, case):
     elif case == "empty":
         path.write_text("")
     elif case == "latin-1":
-        path.write_bytes("name = \"Zürich\"\n".encode("latin-1"))
+        path.write_bytes('name = "Zürich"\n'.encode("latin-1"))
     elif case == "nan":
         path.write_text(
             "time_s,speed_mps\n0,0\n1,nan\n"
@@ -210,7 +209,7 @@ def test_bad_files_of_every_loader(tmp_path, kind, case):
             if ext == ".csv"
             else "empty_mass = nan\nmax_power = 1e5\nline_speed = 10\n"
             if kind == "vehicle"
-            else '[[stops]]\nposition = nan\n'
+            else "[[stops]]\nposition = nan\n"
             if kind == "route-toml"
             else '[line]\nlength = nan\n[[classes]]\nvehicle = "car"\n'
         )
@@ -421,7 +420,7 @@ def test_every_documented_key_loads_and_a_trace_class_runs(tmp_path):
 
 def test_trace_needs_the_trace_law_and_class_sequence_names_exist(tmp_path):
     path = tmp_path / "s.toml"
-    path.write_text(SCENARIO.replace('reaction_time = "1 s"', 'trace = [[0, 1]]'))
+    path.write_text(SCENARIO.replace('reaction_time = "1 s"', "trace = [[0, 1]]"))
     with pytest.raises(ParameterError, match=r"classes\[0\].trace: a trace is only used with"):
         load_scenario(path)
     path.write_text(SCENARIO + '[demand]\nclass_sequence = ["bus"]\n')
@@ -520,3 +519,36 @@ def test_loaders_accept_what_they_write(tmp_path):
     path = tmp_path / "bus.toml"
     v.to_toml(path)
     assert load_vehicle(str(path)) == v
+
+
+def test_route_and_cycle_value_errors_name_the_line(tmp_path):
+    """Errors found after parsing (order, ranges) still point at the line of the file; the
+    expected line is located in the text by the test."""
+    r = tmp_path / "r.toml"
+    text = (
+        '[[stops]]\nposition = "0 m"\n[[stops]]\nposition = "2 km"\n[[stops]]\n'
+        'position = "1 km"\n[[limits]]\nspeed = "50 km/h"\n[[limits]]\nfrom = "0.5 km"\n'
+        'speed = "-5 km/h"\n'
+    )
+    r.write_text(text.replace('speed = "-5 km/h"', 'speed = "20 km/h"'))
+    third_stop = _line_of(text, 'position = "1 km"')  # the key of the third [[stops]]
+    with pytest.raises(ParameterError, match=rf"r.toml, line {third_stop}: stops\[2\].position"):
+        load_route(str(r))
+    r.write_text(text.replace('position = "1 km"', 'position = "3 km"'))
+    second_limit = _line_of(text, 'speed = "-5 km/h"')
+    with pytest.raises(ParameterError, match=rf"line {second_limit}: limits\[1\].speed: must be"):
+        load_route(str(r))
+    c = tmp_path / "c.csv"
+    c.write_text("time_s,speed_mps\n0,0\n1,1\n\n1,2\n")
+    with pytest.raises(ParameterError, match=r"c.csv, line 5: time_s: times must be finite and"):
+        load_cycle(str(c))
+    c.write_text("time_s,speed_mps\n0,0\n1,-1\n")
+    with pytest.raises(ParameterError, match=r"c.csv, line 3: speed_mps: must be >= 0"):
+        load_cycle(str(c))
+    p = tmp_path / "r.csv"
+    p.write_text("position_m,grade,speed_limit_kmh,stop\n0,0,50,A\n100,1%,,\n100,2%,,\n200,,,B\n")
+    with pytest.raises(ParameterError, match=r"r.csv, line 4: grade: a second value at the same"):
+        Route.from_csv(p)
+    p.write_text("position_m,speed_limit_kmh,stop\n0,50,A\n100,0,\n200,,B\n")
+    with pytest.raises(ParameterError, match=r"r.csv, line 3: speed_limit_kmh: must be in"):
+        Route.from_csv(p)

@@ -18,6 +18,16 @@ _TOML_AT = re.compile(r"\s*\(at line (\d+), column (\d+)\)\s*$")
 _TOML_END = re.compile(r"\s*\(at end of document\)\s*$")
 
 
+def exists(path: str | Path, file: bool = False) -> bool:
+    """``Path.exists`` (or ``is_file``) that is False, not an error, for impossible names
+    (too long, an embedded NUL byte)."""
+    try:
+        p = Path(path)
+        return p.is_file() if file else p.exists()
+    except (OSError, ValueError):
+        return False
+
+
 def read_text(path: str | Path, kind: str) -> str:
     """The UTF-8 text of the file at ``path`` (a leading byte-order mark is dropped).
 

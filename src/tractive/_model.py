@@ -14,6 +14,7 @@ file, the line (when the TOML text is given) and the dotted field.
 from __future__ import annotations
 
 import math
+import re
 import typing
 from typing import Annotated, Any, ClassVar, Self, TypeVar
 
@@ -37,6 +38,15 @@ def format_loc(loc: tuple[str | int, ...]) -> str:
         else:
             out += f".{p}" if out else str(p)
     return out or "value"
+
+
+_NAMED = re.compile(r"^([A-Za-z_][\w.\[\]]*): (.*)$")
+_LOC_PART = re.compile(r"([^.\[\]]+)|\[(\d+)\]")
+
+
+def parse_loc(field: str) -> tuple[str | int, ...]:
+    """``"classes[0].law"`` -> ``("classes", 0, "law")`` (the inverse of :func:`format_loc`)."""
+    return tuple(int(i) if i else name for name, i in _LOC_PART.findall(field))
 
 
 def _model_of(annotation: Any) -> type[BaseModel] | None:
@@ -75,7 +85,13 @@ def describe(
         keys = [i.alias or n for n, i in model.model_fields.items()] if model is not None else []
         return loc, f"unknown key; {did_you_mean(str(loc[-1]) if loc else '', keys)}"
     msg = str(err.get("msg", "invalid")).removeprefix("Value error, ")
+    cause = (err.get("ctx") or {}).get("error")
+    if isinstance(cause, ParameterError):  # raised by a validator: it names the field itself
+        return parse_loc(cause.field), cause.message
     if kind in ("value_error", "assertion_error"):
+        m = _NAMED.match(msg)
+        if m and not loc:  # a model validator's "field: message"
+            return parse_loc(m.group(1)), m.group(2)
         return loc, msg
     unit = (units or {}).get(str(loc[0])) if loc else None
     if unit and unit != "dimensionless" and ("greater" in msg or "less" in msg):
@@ -128,7 +144,7 @@ class TractiveModel(BaseModel):
         except ParameterError as exc:
             if where is None:
                 raise
-            loc = tuple(exc.field.split(".")[:1])
+            loc = parse_loc(exc.field)
             raise ParameterError(exc.field, exc.message, where_at(where, text, loc)) from None
 
     def replace(self, **changes: Any) -> Self:

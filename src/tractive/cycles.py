@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from tractive._files import read_text
+from tractive._files import exists, read_text
 from tractive.errors import ParameterError, UnknownPresetError, did_you_mean
 from tractive.route import check_grade
 from tractive.units import parse_quantity
@@ -128,6 +128,23 @@ class DriveCycle:
             raise ParameterError("columns", f"a column is given twice ({cols})", wh)
         units = {"time_s": "s", "speed_mps": "m/s", "grade": "dimensionless"}
         arrays = {c: _column(df[c], c, units[c], w, rows) for c in units if c in cols}
+        t, v = arrays["time_s"], arrays["speed_mps"]
+        back = np.flatnonzero(np.diff(t) <= 0)
+        if back.size:
+            i = int(back[0]) + 1
+            raise ParameterError(
+                "time_s",
+                f"times must be finite and increasing (got {t[i]} after {t[i - 1]})",
+                f"{w}, line {rows[i]}",
+            )
+        neg = np.flatnonzero(v < 0)
+        if neg.size:
+            i = int(neg[0])
+            raise ParameterError(
+                "speed_mps", f"must be >= 0 m/s (got {v[i]})", f"{w}, line {rows[i]}"
+            )
+        for i, g in enumerate(arrays.get("grade", ())):
+            check_grade(g, "grade", f"{w}, line {rows[i]}")
         return cls(
             time=arrays["time_s"],
             speed=arrays["speed_mps"],
@@ -187,6 +204,6 @@ def load_cycle(spec: str | Path | DriveCycle) -> DriveCycle:
     if isinstance(spec, DriveCycle):
         return spec
     text = str(spec)
-    if text.lower().endswith(".csv") or Path(text).is_file():
+    if text.lower().endswith(".csv") or exists(text, file=True):
         return DriveCycle.from_csv(text)
     return cycle_preset(text)

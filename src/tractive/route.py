@@ -24,8 +24,8 @@ from typing import Any
 import numpy as np
 import pydantic
 
-from tractive._files import parse_toml, read_text, read_toml, where_at
-from tractive._model import FileTable, quantity, validate
+from tractive._files import exists, parse_toml, read_text, read_toml, where_at
+from tractive._model import FileTable, format_loc, parse_loc, quantity, validate
 from tractive.errors import ParameterError, UnknownPresetError, did_you_mean
 from tractive.units import parse_quantity
 
@@ -263,20 +263,24 @@ class Route:
         limits = f.limits or [_LimitEntry(**{"from": 0.0, "speed": None})]
         lpos = np.array([x.from_ for x in limits])
         lval = np.array([MAX_SPEED if x.speed is None else x.speed for x in limits])
-        return cls(
-            length=length,
-            grade_positions=gpos,
-            grades=gval,
-            limit_positions=lpos,
-            speed_limits=lval,
-            stop_positions=np.array(spos),
-            dwell_times=np.array(sdw),
-            stop_names=tuple(snames),
-            name=f.name if f.name is not None else "route",
-            description=f.description or "",
-            source=f.source or "",
-            where=where,
-        )
+        try:
+            return cls(
+                length=length,
+                grade_positions=gpos,
+                grades=gval,
+                limit_positions=lpos,
+                speed_limits=lval,
+                stop_positions=np.array(spos),
+                dwell_times=np.array(sdw),
+                stop_names=tuple(snames),
+                name=f.name if f.name is not None else "route",
+                description=f.description or "",
+                source=f.source or "",
+                where=where,
+            )
+        except ParameterError as exc:  # name the key of the file (and its line)
+            loc = _file_loc(parse_loc(exc.field), elevation=f.elevation is not None)
+            raise ParameterError(format_loc(loc), exc.message, at(*loc)) from None
 
     @classmethod
     def from_toml(cls, path: str | Path) -> Route:
@@ -328,7 +332,13 @@ class Route:
                     else ""
                 )
                 raise ParameterError(col, f"missing CSV column{hint}", wh)
-        gpos, gval, lpos, lval, spos, sdw, snames = [], [], [], [], [], [], []
+        gpos: list[float] = []
+        gval: list[float] = []
+        lpos: list[float] = []
+        lval: list[float] = []
+        spos: list[float] = []
+        sdw: list[float] = []
+        snames: list[str] = []
         last = -np.inf
         first = True
         for k, cells in enumerate(rows[header_line + 1 :], start=header_line + 2):
@@ -347,10 +357,14 @@ class Route:
             if first and pos != 0.0:
                 raise ParameterError("position_m", f"the first row must be at 0 m (got {pos})", wl)
             last = pos
+            for col, starts in (("grade", gpos), ("speed_limit_kmh", lpos), ("stop", spos)):
+                if row.get(col, "") and starts and starts[-1] == pos:
+                    raise ParameterError(col, f"a second value at the same position {pos} m", wl)
             g = row.get("grade", "")
             if g:
                 gpos.append(pos)
-                gval.append(_finite(parse_quantity(g, "dimensionless", "grade", wl), "grade", wl))
+                gv = parse_quantity(g, "dimensionless", "grade", wl)
+                gval.append(float(check_grade(gv, "grade", wl)))
             lim = row.get("speed_limit_kmh", "")
             if lim:
                 lpos.append(pos)
@@ -358,7 +372,13 @@ class Route:
                     lval.append(MAX_SPEED)
                 else:
                     v = parse_quantity(lim, "km/h", "speed_limit_kmh", wl)
-                    lval.append(_finite(v, "speed_limit_kmh", wl) / 3.6)
+                    if not 1e-3 * 3.6 <= v <= MAX_SPEED * 3.6:  # NaN fails too
+                        raise ParameterError(
+                            "speed_limit_kmh",
+                            f"must be in (0, {MAX_SPEED * 3.6:g}] km/h or 'none' (got {lim})",
+                            wl,
+                        )
+                    lval.append(v / 3.6)
             elif first:
                 raise ParameterError(
                     "speed_limit_kmh", "the first row must give the limit ('none' for no limit)", wl
@@ -368,9 +388,10 @@ class Route:
             if stop:
                 spos.append(pos)
                 snames.append(stop)
-                sdw.append(
-                    _finite(parse_quantity(dw, "s", "dwell_s", wl), "dwell_s", wl) if dw else 0.0
-                )
+                dwell = parse_quantity(dw, "s", "dwell_s", wl) if dw else 0.0
+                if not 0.0 <= dwell <= 86400.0:
+                    raise ParameterError("dwell_s", f"must be in [0, 86400] s (got {dw})", wl)
+                sdw.append(dwell)
             elif dw:
                 raise ParameterError(
                     "dwell_s", "a dwell time needs a stop name in the same row", wl
@@ -392,6 +413,22 @@ class Route:
             name=name,
             where=where,
         )
+
+
+def _file_loc(loc: tuple[Any, ...], elevation: bool) -> tuple[Any, ...]:
+    """The TOML key of a :class:`Route` field (``speed_limits[1]`` -> ``limits[1].speed``)."""
+    if not loc:
+        return loc
+    head, rest = loc[0], loc[1:]
+    if head == "speed_limits":
+        head = "limits"
+    if head == "grades" and elevation:
+        if rest and isinstance(rest[0], int):
+            return ("elevation", rest[0] + 1, "height")
+        return ("elevation",)
+    if head in ("limits", "grades") and len(rest) == 1 and isinstance(rest[0], int):
+        rest = (rest[0], "speed" if head == "limits" else "grade")
+    return (head, *rest)
 
 
 def _finite(x: float, field_name: str, where: str) -> float:
@@ -462,6 +499,6 @@ def load_route(spec: str | Path | Route) -> Route:
     text = str(spec)
     if text.lower().endswith(".csv"):
         return Route.from_csv(text)
-    if text.lower().endswith(".toml") or Path(text).is_file():
+    if text.lower().endswith(".toml") or exists(text, file=True):
         return Route.from_toml(text)
     return route_preset(text)

@@ -20,7 +20,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BeforeValidator, Field, StrictBool, StrictInt, StrictStr
 
-from tractive._files import parse_toml, read_toml, where_at
+from tractive._files import exists, parse_toml, read_toml, where_at
 from tractive._model import FileTable, format_loc, quantity, validate
 from tractive.errors import ParameterError, TractiveError, UnknownPresetError
 from tractive.route import MAX_SPEED, NO_LIMIT_WORDS, Route, load_route
@@ -189,7 +189,7 @@ def _resolve(spec: str, base: Path) -> str:
     """A path relative to the scenario's folder when it exists there or names a file
     (``.toml``, ``.csv``), else ``spec`` (a preset name)."""
     path = base / spec
-    return str(path) if path.exists() or spec.lower().endswith((".toml", ".csv")) else spec
+    return str(path) if exists(path) or spec.lower().endswith((".toml", ".csv")) else spec
 
 
 class _Builder:
@@ -336,7 +336,7 @@ def scenario_names() -> list[str]:
 def load_scenario(path: str | Path) -> Any:
     """Load a scenario TOML file, or a built-in scenario by name (see :func:`scenario_names`)."""
     p = Path(path)
-    if not p.exists() and not str(path).endswith(".toml"):
+    if not exists(p) and not str(path).endswith(".toml"):
         name = str(path)
         if name not in scenario_names():
             raise UnknownPresetError("scenario", name, scenario_names())

@@ -16,7 +16,7 @@ import numpy as np
 import tomli_w
 from pydantic import Field, field_validator, model_validator
 
-from tractive._files import parse_toml, read_toml
+from tractive._files import exists, parse_toml, read_toml
 from tractive._model import TractiveModel
 from tractive.errors import ParameterError, UnknownPresetError, did_you_mean
 from tractive.units import parse_quantity
@@ -288,6 +288,6 @@ def load_vehicle(spec: str | Path | Vehicle) -> Vehicle:
     if isinstance(spec, Vehicle):
         return spec
     text = str(spec)
-    if text.endswith(".toml") or Path(text).is_file():
+    if text.endswith(".toml") or exists(text, file=True):
         return Vehicle.from_toml(text)
     return preset(text)
