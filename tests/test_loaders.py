@@ -442,11 +442,21 @@ def test_schema_lists_every_key_of_the_documentation():
             continue
         for key in re.findall(r"(?:^|[#;(]\s*|\bor\s+)(\w+)\s*=", ln):
             keys.add((table, key))
-    assert len(keys) > 30
-    for table, key in keys:
-        model = ScenarioFile if not table else ScenarioFile.model_fields[table].annotation
-        model = getattr(model, "__args__", (model,))[0]
-        assert key in model.model_fields, (table, key)
+    schema = {("", k) for k, f in ScenarioFile.model_fields.items() if k in ("name",)}
+    schema |= {(t, k) for t in ScenarioFile.model_fields if t != "name" for k in _table_keys(t)}
+    assert keys == schema  # every documented key is in the schema, every key is documented
+
+
+def test_the_documented_example_loads(tmp_path):
+    doc = (Path(__file__).parents[1] / "docs" / "microsim.md").read_text(encoding="utf-8")
+    example = doc.split("## Scenario files (TOML)", 1)[1].split("```toml", 1)[1].split("```")[0]
+    path = tmp_path / "example.toml"
+    path.write_text(example)
+    sc = load_scenario(path)
+    raw = tomllib.loads(example)
+    assert sc.route.length == parse_quantity(raw["line"]["length"], "m", "length")
+    assert sc.classes[0].comfort_time == parse_quantity(raw["classes"][0]["comfort_time"], "s", "")
+    assert sc.demand.flow == pytest.approx(900 / 3600)
 
 
 def test_every_builtin_scenario_loads_with_the_values_of_its_file():
