@@ -87,6 +87,7 @@ SCALARS = st.one_of(
     st.booleans(),
     st.sampled_from(["1 km", "50 km/h", "nan", "inf", "car", "driver", "trace", "-3 s", ""]),
     st.text(max_size=8),
+    st.datetimes(),
 )
 VALUES = st.recursive(
     SCALARS,
@@ -562,3 +563,74 @@ def test_route_and_cycle_value_errors_name_the_line(tmp_path):
     p.write_text("position_m,speed_limit_kmh,stop\n0,50,A\n100,0,\n200,,B\n")
     with pytest.raises(ParameterError, match=r"r.csv, line 3: speed_limit_kmh: must be in"):
         Route.from_csv(p)
+
+
+VALID_ROUTE = {
+    "name": "fuzz",
+    "default_dwell": "10 s",
+    "stops": [{"name": "A", "position": "0 m"}, {"name": "B", "position": "1 km", "dwell": 5}],
+    "grades": [{"from": 0, "grade": "1 %"}, {"from": "0.5 km", "grade": -0.02}],
+    "limits": [{"from": 0, "speed": "50 km/h"}],
+}
+
+
+@FUZZ
+@given(
+    kind=st.sampled_from(["vehicle", "route-toml"]),
+    key=KEYS | st.sampled_from(sorted(Vehicle.model_fields)),
+    value=VALUES | SCALARS,
+    where=st.integers(0, 3),
+)
+def test_one_mutated_key_of_a_valid_vehicle_or_route(tmp_path, kind, key, value, where):
+    """A valid vehicle (the car preset) or route with one key set to a random value, at the top
+    level or in one of the route's tables: it loads or fails typed."""
+    if kind == "vehicle":
+        doc = tomllib.loads(tv.preset("car").to_toml())
+        doc[key] = value
+    else:
+        doc = {
+            k: ([dict(x) for x in v] if isinstance(v, list) else v) for k, v in VALID_ROUTE.items()
+        }
+        table = [None, "stops", "grades", "limits"][where]
+        if table is None:
+            doc[key] = value
+        else:
+            doc[table][-1][key] = value
+    path = tmp_path / "fuzz.toml"
+    if _write_toml(path, doc):
+        load_or_error(LOADERS[kind][1], path)
+
+
+def test_the_bases_of_the_vehicle_and_route_mutations_are_valid(tmp_path):
+    path = tmp_path / "r.toml"
+    path.write_text(tomli_w.dumps(VALID_ROUTE))
+    r = Route.from_toml(path)
+    assert r.dwell_times.tolist() == [10.0, 5.0] and r.grades.tolist() == [0.01, -0.02]
+
+
+@pytest.mark.parametrize(
+    ("args", "name", "text", "field"),
+    [
+        (["cycle", "--cycle"], "empty.csv", "", "time_s: empty CSV"),
+        (["cycle", "--cycle"], "c.csv", "time_s,speed_mps\n0,0\n1,x\n", "line 3: speed_mps"),
+        (["run", "--vehicle", "tram", "--route"], "r.csv", "position_m,stop\n0,A\n9,B\n",
+         "speed_limit_kmh: missing CSV column"),
+        (["sim"], "s.toml", SCENARIO.replace("duration", "duraton"),
+         "simulation.duraton: unknown key; did you mean 'duration'?"),
+        (["vmax", "--vehicle"], "v.toml", "\x00\x01 = 3", "vehicle: invalid TOML"),
+    ],
+)  # fmt: skip
+def test_the_command_line_reports_bad_files_in_one_line_with_exit_2(
+    tmp_path, args, name, text, field
+):
+    """The issue's example: an empty cycle CSV printed a traceback with exit code 1."""
+    from typer.testing import CliRunner
+
+    from tractive.cli import app
+
+    path = tmp_path / name
+    path.write_text(text)
+    res = CliRunner().invoke(app, [*args, str(path)])
+    assert res.exit_code == 2, res.output
+    err = res.stderr.strip()
+    assert err.startswith(f"error: {path}") and "\n" not in err and field in err, err
