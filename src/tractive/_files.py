@@ -81,8 +81,9 @@ def read_toml(path: str | Path, kind: str) -> tuple[dict[str, Any], str]:
     return parse_toml(text, kind, str(Path(path))), text
 
 
-_ARRAY_HEADER = re.compile(r"^\s*\[\[\s*([^\[\]]+?)\s*\]\]")
-_HEADER = re.compile(r"^\s*\[\s*([^\[\]]+?)\s*\]")
+_NAME = r"""([A-Za-z0-9_\-."' ]+?)"""
+_ARRAY_HEADER = re.compile(rf"^\s*\[\[\s*{_NAME}\s*\]\]\s*(#.*)?$")
+_HEADER = re.compile(rf"^\s*\[\s*{_NAME}\s*\]\s*(#.*)?$")
 _KEY = re.compile(r"""^\s*("[^"]*"|'[^']*'|[A-Za-z0-9_-]+)\s*=""")
 
 
@@ -108,7 +109,14 @@ def line_of(text: str | None, loc: tuple[str | int, ...]) -> int | None:
         if n and tuple(loc[:n]) == path and (best is None or n > best[0]):
             best = (n, line)
 
+    in_string: str | None = None  # inside a multi-line string: no keys or headers there
     for i, raw in enumerate(text.splitlines(), start=1):
+        was_in_string = in_string is not None
+        for quote in ('"""', "'''"):
+            if (in_string in (None, quote)) and raw.count(quote) % 2 == 1:
+                in_string = None if in_string == quote else quote
+        if was_in_string:
+            continue
         m = _ARRAY_HEADER.match(raw)
         if m:
             base: tuple[str | int, ...] = tuple(_parts(m.group(1)))
