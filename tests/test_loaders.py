@@ -634,3 +634,20 @@ def test_the_command_line_reports_bad_files_in_one_line_with_exit_2(
     assert res.exit_code == 2, res.output
     err = res.stderr.strip()
     assert err.startswith(f"error: {path}") and "\n" not in err and field in err, err
+
+
+def test_line_of_skips_multi_line_strings_and_arrays():
+    """Reference: the line numbers of the keys, counted in the text by the test."""
+    from tractive._files import line_of
+
+    text = (
+        'name = "x"\ndescription = """a\n[fake]\nlaw = 1\n"""\n[[classes]]\ntrace = [\n'
+        "  [0, 1],\n]\nlaw = 'x'\n[[classes]]  # second\nlaw = 2\n[demand]\nkind = 1\n"
+    )
+    lines = text.splitlines()
+    law = [i for i, ln in enumerate(lines, 1) if ln.startswith("law")]
+    assert line_of(text, ("classes", 0, "law")) == law[1]  # law[0] is inside the string
+    assert line_of(text, ("classes", 1, "law")) == law[2]
+    assert line_of(text, ("fake", "law")) is None
+    assert line_of(text, ("demand", "kind")) == lines.index("kind = 1") + 1
+    assert line_of(text, ("classes", 1)) == lines.index("[[classes]]  # second") + 1

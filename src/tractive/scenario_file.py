@@ -20,9 +20,11 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BeforeValidator, Field, StrictBool, StrictInt, StrictStr
 
+from tractive import microsim as ms
 from tractive._files import exists, parse_toml, read_toml, where_at
 from tractive._model import FileTable, format_loc, quantity, validate
 from tractive.errors import ParameterError, TractiveError, UnknownPresetError
+from tractive.microsim import Law
 from tractive.route import MAX_SPEED, NO_LIMIT_WORDS, Route, load_route
 from tractive.units import parse_quantity
 from tractive.vehicle import load_vehicle
@@ -89,7 +91,7 @@ class ClassTable(FileTable):
 
     name: StrictStr | None = None
     vehicle: StrictStr
-    law: Literal["driver", "timetable", "fixed-block", "cbtc", "trace"] | None = None
+    law: Law | None = None
     reaction_time: Q("s") = None  # type: ignore[valid-type]
     emergency_deceleration: Q("m/s**2") = None  # type: ignore[valid-type]
     failure_deceleration: Q("m/s**2", allow_inf=True) = None  # type: ignore[valid-type]
@@ -253,14 +255,12 @@ def _route(b: _Builder, line: LineTable) -> Route:
 
 def scenario_from_dict(
     data: dict[str, Any], where: str = "scenario", base: Path | None = None, text: str | None = None
-) -> Any:
+) -> ms.Scenario:
     """Build a :class:`~tractive.microsim.Scenario` from parsed TOML (``docs/microsim.md``).
 
     ``where`` names the file in errors, ``base`` is the folder relative paths of routes and
     vehicles start from, ``text`` (the TOML text, optional) lets errors name the line.
     """
-    from tractive import microsim as ms
-
     f = validate(ScenarioFile, data, where, text)
     b = _Builder(where, text, base or Path("."))
     route = _route(b, f.line)
@@ -333,7 +333,7 @@ def scenario_names() -> list[str]:
     return sorted(p.name[:-5] for p in _folder().iterdir() if p.name.endswith(".toml"))
 
 
-def load_scenario(path: str | Path) -> Any:
+def load_scenario(path: str | Path) -> ms.Scenario:
     """Load a scenario TOML file, or a built-in scenario by name (see :func:`scenario_names`)."""
     p = Path(path)
     if not exists(p) and not str(path).endswith(".toml"):
