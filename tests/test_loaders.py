@@ -651,3 +651,29 @@ def test_line_of_skips_multi_line_strings_and_arrays():
     assert line_of(text, ("fake", "law")) is None
     assert line_of(text, ("demand", "kind")) == lines.index("kind = 1") + 1
     assert line_of(text, ("classes", 1)) == lines.index("[[classes]]  # second") + 1
+
+
+def test_a_misnamed_table_is_matched_by_its_keys_and_unknown_keys_come_first(tmp_path):
+    """``[route]`` holding ``length`` is the ``[line]`` table (the only table with that key);
+    its misspelt key is named too. An unknown key is reported before the keys it leaves
+    missing (``[line]`` and ``[[classes]]`` are missing here as well)."""
+    path = tmp_path / "s.toml"
+    path.write_text('[route]\nlength = "1 km"\nspeed_limt = "50 km/h"\n')
+    tables = [k for k in ScenarioFile.model_fields if k != "name"]
+    assert [t for t in tables if "length" in _table_keys(t)] == ["line"]
+    with pytest.raises(ParameterError) as info:
+        load_scenario(path)
+    assert str(info.value) == (
+        f"{path}, line 1: route: unknown key; did you mean 'line'? "
+        "(and speed_limt: did you mean 'speed_limit'?)"
+    )
+    path.write_text('[simulation]\nduraton = "10 s"\n')
+    with pytest.raises(ParameterError, match=r"line 2: simulation.duraton: unknown key; did you"):
+        load_scenario(path)
+    p = tmp_path / "r.csv"  # no stop column: the row errors first, then "names no stop"
+    p.write_text("position_m,grade,speed_limit_kmh\n0,0,50\n100,abc,50\n")
+    with pytest.raises(ParameterError, match=r"r.csv, line 3: grade: cannot read 'abc'"):
+        Route.from_csv(p)
+    p.write_text("position_m,grade,speed_limit_kmh\n0,0,50\n100,0,50\n")
+    with pytest.raises(ParameterError, match=r"r.csv: stop: the CSV names no stop"):
+        Route.from_csv(p)

@@ -13,6 +13,7 @@ file, the line (when the TOML text is given) and the dotted field.
 
 from __future__ import annotations
 
+import difflib
 import math
 import re
 import typing
@@ -73,17 +74,50 @@ def _model_at(root: type[BaseModel], loc: tuple[str | int, ...]) -> type[BaseMod
     return model
 
 
+def _fields(model: type[BaseModel] | None) -> dict[str, Any]:
+    """Keys (aliases where given) of a model and their field infos."""
+    if model is None:
+        return {}
+    return {info.alias or name: info for name, info in model.model_fields.items()}
+
+
+def _unknown_key(name: str, value: Any, model: type[BaseModel] | None) -> str:
+    """``unknown key; did you mean 'x'?`` -- for a misnamed table also the table whose keys fit
+    it (``[route]`` holding ``length`` -> ``'line'``) and the first of its keys unknown there."""
+    fields = _fields(model)
+    msg = f"unknown key; {did_you_mean(name, fields)}"
+    if not isinstance(value, dict):
+        return msg
+    tables = {k: _model_of(f.annotation) for k, f in fields.items()}
+    tables = {k: m for k, m in tables.items() if m is not None}
+    close = difflib.get_close_matches(name, list(tables), n=1, cutoff=0.6)
+    if close:
+        target = close[0]
+    else:
+        fit = max(tables, key=lambda k: len(set(value) & set(_fields(tables[k]))), default=None)
+        if fit is None or not set(value) & set(_fields(tables[fit])):
+            return msg
+        target = fit
+        msg = f"unknown key; did you mean {target!r}?"
+    inner = _fields(tables[target])
+    odd = [str(k) for k in value if k not in inner]
+    if odd:
+        msg += f" (and {odd[0]}: {did_you_mean(odd[0], inner)})"
+    return msg
+
+
 def describe(
     exc: pydantic.ValidationError, root: type[BaseModel], units: dict[str, str] | None = None
 ) -> tuple[tuple[str | int, ...], str]:
     """(location, one-line message) of the first error of a pydantic validation error."""
-    err = exc.errors()[0]
+    errors = exc.errors()
+    # an unknown key first: a misspelt key is often why another one seems to be missing
+    err = next((e for e in errors if e.get("type") == "extra_forbidden"), errors[0])
     loc = tuple(p for p in (err.get("loc") or ()) if isinstance(p, str | int))
     kind = err.get("type", "")
     if kind == "extra_forbidden":
         model = _model_at(root, loc) if loc else None
-        keys = [i.alias or n for n, i in model.model_fields.items()] if model is not None else []
-        return loc, f"unknown key; {did_you_mean(str(loc[-1]) if loc else '', keys)}"
+        return loc, _unknown_key(str(loc[-1]) if loc else "", err.get("input"), model)
     msg = str(err.get("msg", "invalid")).removeprefix("Value error, ")
     cause = (err.get("ctx") or {}).get("error")
     if isinstance(cause, ParameterError):  # raised by a validator: it names the field itself
@@ -110,9 +144,6 @@ class TractiveModel(BaseModel):
     _units: ClassVar[dict[str, str]] = {}
 
     def __init__(self, **data: Any) -> None:
-        for key, unit in self._units.items():  # here, so that errors name the field
-            if isinstance(data.get(key), str):
-                data[key] = parse_quantity(data[key], unit, key)
         try:
             super().__init__(**data)
         except pydantic.ValidationError as exc:

@@ -41,7 +41,7 @@ MAX_SPEED = 150.0
 NO_LIMIT_WORDS = ("none", "no limit", "unlimited")
 """Words that give "no speed limit" (``MAX_SPEED``) in route and scenario files."""
 CSV_COLUMNS = ("position_m", "grade", "speed_limit_kmh", "stop", "dwell_s")
-"""Columns of a route CSV; ``position_m``, ``speed_limit_kmh`` and ``stop`` are required."""
+"""Columns of a route CSV; ``position_m`` and ``speed_limit_kmh`` are required."""
 
 
 def check_grade(grade: Any, field_name: str = "grade", where: str | None = None) -> np.ndarray:
@@ -324,7 +324,7 @@ class Route:
         dup = [c for c in header if header.count(c) > 1]
         if dup:
             raise ParameterError(dup[0], "CSV column given twice", wh)
-        for col in ("position_m", "speed_limit_kmh", "stop"):
+        for col in ("position_m", "speed_limit_kmh"):
             if col not in header:
                 hint = (
                     " (a value in the first row; 'none' for no limit)"
