@@ -98,7 +98,8 @@ def test_run_with_vehicle_and_route_files(tmp_path):
     [
         (("vmax", "--vehicle", "hovercraft"), "vehicle: unknown preset"),
         (("vmax", "--vehicle", "tram", "--grade", "steep"), "grade: cannot read"),
-        (("vmax", "--vehicle", "tram", "--grade", "60%"), "grade: tram cannot climb"),
+        (("vmax", "--vehicle", "tram", "--grade", "40%"), "grade: tram cannot climb"),
+        (("vmax", "--vehicle", "tram", "--grade", "60%"), "grade: must be in [-50 %, 50 %]"),
         (("run", "--vehicle", "tram", "--route", "tram-line", "--dt", "-1"), "dt: must be in"),
         (("run", "--vehicle", "tram", "--route", "tram-line", "--dt", "5 m"), "dt:"),
         (("run", "--vehicle", "tram", "--route", "x.csv"), "route: file not found"),
@@ -124,7 +125,7 @@ def test_bad_vehicle_file_names_field(tmp_path):
     vfile.write_text('empty_mass = "-12 t"\nmax_power = "250 kW"\nline_speed = "60 km/h"\n')
     res = run("run", "--vehicle", str(vfile), "--route", "demo-urban")
     assert res.exit_code == 2
-    assert "v.toml: empty_mass: must be > 0 t (got -12 t)" in res.stderr
+    assert "v.toml, line 1: empty_mass: must be > 0 t (got -12 t)" in res.stderr
 
 
 def test_malformed_route_file(tmp_path):

@@ -42,7 +42,8 @@ def test_default_force_limit_is_adhesion():
         ({"empty_mass": "12 m"}, "empty_mass", "wrong dimension"),
         ({"passengers": 50, "capacity_passengers": 40}, "passengers", "capacity_passengers"),
         ({"service_deceleration": 4, "emergency_deceleration": 3}, "emergency_deceleration", ">="),
-        ({"colour": "red"}, "colour", "Extra inputs"),
+        ({"colour": "red"}, "colour", "unknown key"),
+        ({"line_sped": 10}, "line_sped", "did you mean 'line_speed'?"),
     ],
 )
 def test_bad_input_names_field_and_range(kw, field, text):
@@ -80,7 +81,7 @@ def test_toml_round_trip(tmp_path):
 def test_toml_error_names_file(tmp_path):
     path = tmp_path / "bad.toml"
     path.write_text('empty_mass = "-3 t"\nmax_power = "1 kW"\nline_speed = 10\n')
-    with pytest.raises(ParameterError, match=r"bad.toml: empty_mass"):
+    with pytest.raises(ParameterError, match=r"bad.toml, line 1: empty_mass"):
         Vehicle.from_toml(path)
     with pytest.raises(ParameterError, match="file not found"):
         Vehicle.from_toml(tmp_path / "none.toml")

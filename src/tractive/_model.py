@@ -1,53 +1,165 @@
-"""Base class of the validated, frozen descriptions (vehicle, energy chain, ...).
+"""Validated, frozen descriptions (vehicle, energy chain, ...) and the schema tools of files.
 
 Fields hold SI floats. Construction accepts numbers (SI) or strings with units
 (``"12 t"``); each subclass lists the unit of each field in ``_units``. Invalid input raises
-:class:`~tractive.errors.ParameterError` with a one-line message naming the field and range.
+:class:`~tractive.errors.ParameterError` with a one-line message naming the field and range;
+an unknown key is reported with the closest allowed key ("did you mean 'duration'?").
+
+File schemas (scenario, route) are :class:`FileTable` models: frozen, ``extra="forbid"``,
+strict types, quantities declared with :func:`quantity` (a bare number is in the declared
+unit). :func:`validate` turns a pydantic error into a :class:`ParameterError` naming the
+file, the line (when the TOML text is given) and the dotted field.
 """
 
 from __future__ import annotations
 
-from typing import Any, ClassVar, Self
+import difflib
+import math
+import re
+import typing
+from typing import Annotated, Any, ClassVar, Self, TypeVar
 
 import pint
 import pydantic
-from pydantic import BaseModel, ConfigDict, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, model_validator
 
-from tractive.errors import ParameterError
+from tractive._files import where_at
+from tractive.errors import ParameterError, did_you_mean
 from tractive.units import _unit_text, convert, given_unit, parse_quantity
 
 _BOUNDS = {"gt": ">", "ge": ">=", "lt": "<", "le": "<="}
 
+INF_WORDS = ("inf", "infinity", "∞", "brick-wall")
+"""Words read as +∞ by quantities that allow it (e.g. a brick-wall failure deceleration)."""
 
-def _describe(
-    exc: pydantic.ValidationError, units: dict[str, str], given: dict[str, str]
-) -> tuple[str, str]:
-    """(field, one-line message) of the first error of a pydantic validation error.
+
+def format_loc(loc: tuple[str | int, ...]) -> str:
+    """``("classes", 0, "law")`` -> ``"classes[0].law"``."""
+    out = ""
+    for p in loc:
+        if isinstance(p, int):
+            out += f"[{p}]"
+        else:
+            out += f".{p}" if out else str(p)
+    return out or "value"
+
+
+_NAMED = re.compile(r"^([A-Za-z_][\w.\[\]]*): (.*)$")
+_LOC_PART = re.compile(r"([^.\[\]]+)|\[(\d+)\]")
+
+
+def parse_loc(field: str) -> tuple[str | int, ...]:
+    """``"classes[0].law"`` -> ``("classes", 0, "law")`` (the inverse of :func:`format_loc`)."""
+    return tuple(int(i) if i else name for name, i in _LOC_PART.findall(field))
+
+
+def _model_of(annotation: Any) -> type[BaseModel] | None:
+    """The pydantic model inside an annotation such as ``list[X] | None``."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    for arg in typing.get_args(annotation):
+        found = _model_of(arg)
+        if found is not None:
+            return found
+    return None
+
+
+def _model_at(root: type[BaseModel], loc: tuple[str | int, ...]) -> type[BaseModel] | None:
+    """The model that holds the last key of ``loc`` (walking nested tables and lists)."""
+    model: type[BaseModel] | None = root
+    for p in loc[:-1]:
+        if isinstance(p, int) or model is None:
+            continue
+        info = next((i for n, i in model.model_fields.items() if p in (n, i.alias)), None)
+        if info is None:
+            return None
+        model = _model_of(info.annotation)
+    return model
+
+
+def _fields(model: type[BaseModel] | None) -> dict[str, Any]:
+    """Keys (aliases where given) of a model and their field infos."""
+    if model is None:
+        return {}
+    return {info.alias or name: info for name, info in model.model_fields.items()}
+
+
+def _unknown_key(name: str, value: Any, model: type[BaseModel] | None) -> str:
+    """``unknown key; did you mean 'x'?`` -- for a misnamed table also the table whose keys fit
+    it (``[route]`` holding ``length`` -> ``'line'``) and the first of its keys unknown there."""
+    fields = _fields(model)
+    msg = f"unknown key; {did_you_mean(name, fields)}"
+    if not isinstance(value, dict):
+        return msg
+    tables = {k: _model_of(f.annotation) for k, f in fields.items()}
+    tables = {k: m for k, m in tables.items() if m is not None}
+    close = difflib.get_close_matches(name, list(tables), n=1, cutoff=0.6)
+    if close:
+        target = close[0]
+    else:
+        fit = max(tables, key=lambda k: len(set(value) & set(_fields(tables[k]))), default=None)
+        if fit is None or not set(value) & set(_fields(tables[fit])):
+            return msg
+        target = fit
+        msg = f"unknown key; did you mean {target!r}?"
+    inner = _fields(tables[target])
+    odd = [str(k) for k in value if k not in inner]
+    if odd:
+        msg += f" (and {odd[0]}: {did_you_mean(odd[0], inner)})"
+    return msg
+
+
+def _range_message(bound: tuple[str, Any], got: float, unit: str, shown: str) -> str:
+    """``must be <= 540 km/h (got 600 km/h)``: a range error in the unit the user gave."""
+    if not unit:
+        return f"must be {bound[0]} {float(bound[1]):g} (got {got!r})"
+    lim = convert(float(bound[1]), unit, shown) if shown != unit else float(bound[1])
+    val = convert(float(got), unit, shown) if shown != unit else float(got)
+    text = _unit_text(shown)
+    sep = " " if text else ""
+    return f"must be {bound[0]} {lim:.6g}{sep}{text} (got {val:.6g}{sep}{text})"
+
+
+def describe(
+    exc: pydantic.ValidationError,
+    root: type[BaseModel],
+    units: dict[str, str] | None = None,
+    given: dict[str, str] | None = None,
+) -> tuple[tuple[str | int, ...], str]:
+    """(location, one-line message) of the first error of a pydantic validation error.
 
     A range error is quoted in the unit the user gave the value in (``given``: field -> unit),
     e.g. ``must be <= 540 km/h (got 600 km/h)``; otherwise in the field's SI unit.
     """
-    err = exc.errors()[0]
-    loc = err.get("loc") or ("value",)
-    field = ".".join(str(p) for p in loc)
-    msg = str(err.get("msg", "invalid")).replace("Value error, ", "")
-    key = str(loc[0])
-    unit = units.get(key, "")
+    errors = exc.errors()
+    # an unknown key first: a misspelt key is often why another one seems to be missing
+    err = next((e for e in errors if e.get("type") == "extra_forbidden"), errors[0])
+    loc = tuple(p for p in (err.get("loc") or ()) if isinstance(p, str | int))
+    kind = err.get("type", "")
+    if kind == "extra_forbidden":
+        model = _model_at(root, loc) if loc else None
+        return loc, _unknown_key(str(loc[-1]) if loc else "", err.get("input"), model)
+    msg = str(err.get("msg", "invalid")).removeprefix("Value error, ")
+    cause = (err.get("ctx") or {}).get("error")
+    if isinstance(cause, ParameterError):  # raised by a validator: it names the field itself
+        return parse_loc(cause.field), cause.message
+    if kind in ("value_error", "assertion_error"):
+        m = _NAMED.match(msg)
+        if m and not loc:  # a model validator's "field: message"
+            return parse_loc(m.group(1)), m.group(2)
+        return loc, msg
+    key = str(loc[0]) if loc else ""
+    unit = (units or {}).get(key, "")
     got = err.get("input")
     ctx = err.get("ctx") or {}
     bound = next(((op, ctx[k]) for k, op in _BOUNDS.items() if k in ctx), None)
-    if bound is not None and isinstance(got, int | float) and not unit:
-        return field, f"must be {bound[0]} {bound[1]:g} (got {got!r})"
-    if bound is not None and isinstance(got, int | float) and unit:
-        shown = given.get(key, unit)
-        lim = convert(float(bound[1]), unit, shown) if shown != unit else float(bound[1])
-        val = convert(float(got), unit, shown) if shown != unit else float(got)
-        text = _unit_text(shown)
-        sep = " " if text else ""
-        return field, f"must be {bound[0]} {lim:.6g}{sep}{text} (got {val:.6g}{sep}{text})"
-    if got is not None and not isinstance(got, dict):
-        msg += f" (got {got!r})"
-    return field, msg
+    if bound is not None and isinstance(got, int | float) and not isinstance(got, bool):
+        unit = "" if unit == "dimensionless" else unit
+        return loc, _range_message(bound, got, unit, (given or {}).get(key, unit) or unit)
+    if got is not None and not isinstance(got, dict) and kind != "missing":
+        text = repr(got)
+        msg += f" (got {text if len(text) <= 60 else text[:57] + '...'})"
+    return loc, msg
 
 
 class TractiveModel(BaseModel):
@@ -65,8 +177,8 @@ class TractiveModel(BaseModel):
         try:
             super().__init__(**data)
         except pydantic.ValidationError as exc:
-            field, msg = _describe(exc, self._units, given)
-            raise ParameterError(field, msg) from None
+            loc, msg = describe(exc, type(self), self._units, given)
+            raise ParameterError(format_loc(loc), msg) from None
 
     @model_validator(mode="before")
     @classmethod
@@ -80,15 +192,84 @@ class TractiveModel(BaseModel):
         return out
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any], where: str | None = None) -> Self:
-        """Build from a mapping (e.g. parsed TOML); errors name ``where`` (file) and field."""
+    def from_dict(cls, data: Any, where: str | None = None, text: str | None = None) -> Self:
+        """Build from a mapping (e.g. parsed TOML); errors name ``where`` (file), the line of
+        the key when the TOML ``text`` is given, and the field."""
+        if not isinstance(data, dict):
+            raise ParameterError("value", f"expected a table, got {type(data).__name__}", where)
+        bad = [k for k in data if not isinstance(k, str)]
+        if bad:
+            raise ParameterError(str(bad[0]), "keys must be names", where)
         try:
             return cls(**data)
         except ParameterError as exc:
             if where is None:
                 raise
-            raise ParameterError(exc.field, exc.message, where) from None
+            loc = parse_loc(exc.field)
+            raise ParameterError(exc.field, exc.message, where_at(where, text, loc)) from None
 
     def replace(self, **changes: Any) -> Self:
         """A validated copy with some fields changed."""
         return type(self)(**{**self.model_dump(), **changes})
+
+
+# ---- file schemas ------------------------------------------------------------------------------
+class FileTable(BaseModel):
+    """A table of an input file: frozen, unknown keys forbidden, strict types."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid", strict=True)
+
+
+def _quantity_validator(unit: str, allow_inf: bool, none_words: tuple[str, ...]) -> Any:
+    def convert(value: Any) -> Any:
+        if value is None:
+            return None
+        if isinstance(value, str):
+            word = value.strip().lower()
+            if word in none_words:
+                return None
+            if allow_inf and word in INF_WORDS:
+                return math.inf
+        try:
+            x = parse_quantity(value, unit, "value")
+        except ParameterError as exc:
+            raise ValueError(exc.message) from None
+        if math.isnan(x) or (math.isinf(x) and not (allow_inf and x > 0)):
+            allowed = "a finite quantity or inf" if allow_inf else "a finite quantity"
+            raise ValueError(f"must be {allowed} in {unit} (got {value!r})")
+        return x
+
+    return BeforeValidator(convert)
+
+
+def quantity(unit: str, *, allow_inf: bool = False, none_words: tuple[str, ...] = ()) -> Any:
+    """Annotation of an optional quantity field: a number (in ``unit``) or a string with units,
+    converted to a finite float in ``unit`` (``inf`` too with ``allow_inf``; a word of
+    ``none_words`` gives None)."""
+    return Annotated[float | None, _quantity_validator(unit, allow_inf, none_words)]
+
+
+M = TypeVar("M", bound=BaseModel)
+
+
+def validate(
+    model: type[M], data: Any, where: str, text: str | None = None, prefix: tuple[Any, ...] = ()
+) -> M:
+    """``model.model_validate(data)`` with errors as one-line :class:`ParameterError`."""
+    try:
+        return model.model_validate(data)
+    except pydantic.ValidationError as exc:
+        loc, msg = describe(exc, model)
+        loc = (*prefix, *loc)
+        raise ParameterError(format_loc(loc), msg, where_at(where, text, loc)) from None
+
+
+__all__ = [
+    "INF_WORDS",
+    "FileTable",
+    "TractiveModel",
+    "describe",
+    "format_loc",
+    "quantity",
+    "validate",
+]
