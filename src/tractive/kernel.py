@@ -967,8 +967,8 @@ def cycle_run(
     At each step the demanded acceleration is the one that reaches the trace speed at the end of
     the step (trace linearly interpolated); traction and brake limits apply. A step that misses
     the trace speed by more than ``TRACE_TOL`` (2 mi/h, the EPA tolerance) is flagged
-    (``R_FEAS`` = 0), counted in ``S_MISSED`` and sets the status ``STATUS_TRACE_MISSED``; ``S_DEFICIT`` keeps the largest
-    trace speed − vehicle speed. The vehicle goes on from the speed it reached. Returns the
+    (``R_FEAS`` = 0), counted in ``S_MISSED`` and sets the status ``STATUS_TRACE_MISSED``;
+    ``S_DEFICIT`` keeps the largest trace speed − vehicle speed. The vehicle goes on from the speed it reached. Returns the
     number of steps taken.
     """
     n = cyc_t.shape[0]
