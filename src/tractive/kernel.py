@@ -968,8 +968,8 @@ def cycle_run(
     the step (trace linearly interpolated); traction and brake limits apply. A step that misses
     the trace speed by more than ``TRACE_TOL`` (2 mi/h, the EPA tolerance) is flagged
     (``R_FEAS`` = 0), counted in ``S_MISSED`` and sets the status ``STATUS_TRACE_MISSED``;
-    ``S_DEFICIT`` keeps the largest trace speed − vehicle speed. The vehicle goes on from the speed it reached. Returns the
-    number of steps taken.
+    ``S_DEFICIT`` keeps the largest trace speed − vehicle speed. The vehicle goes on from the
+    speed it reached. Returns the number of steps taken.
     """
     n = cyc_t.shape[0]
     t_end = cyc_t[n - 1]
