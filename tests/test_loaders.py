@@ -513,8 +513,8 @@ def test_one_grade_range_in_routes_cycles_and_force_commands(tmp_path, grade):
     from tractive.cli import app
 
     runner = CliRunner()
-    res = runner.invoke(app, ["vmax", "--vehicle", "metro", "--grade", str(grade)])
-    res2 = runner.invoke(app, ["forces", "--vehicle", "metro", "--grades", f"0,{grade}"])
+    res = runner.invoke(app, ["vmax", "--vehicle", "metro", "--grade", f"{grade * 100} %"])
+    res2 = runner.invoke(app, ["forces", "--vehicle", "metro", "--grades", f"0,{grade * 100}%"])
     for r in (res, res2):
         if ok:
             assert r.exit_code in (0, 2)  # 2: the metro cannot climb it (InfeasibleError)

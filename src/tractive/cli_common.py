@@ -185,7 +185,8 @@ def handle_errors(fn: F) -> F:
     @functools.wraps(fn)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         _given.clear()
-        _state["json"] = bool(kwargs.get("as_json", False)) or _state["json"]
+        _warnings.clear()
+        _state["json"] = bool(kwargs.get("as_json", False))
         try:
             return fn(*args, **kwargs)
         except TractiveError as exc:
