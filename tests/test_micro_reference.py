@@ -45,6 +45,15 @@ CLASSES = (
         name="cbtc", vehicle=CAR, law="cbtc", reaction_time=0.5, emergency_deceleration=3.0
     ),
     ms.VehicleClass(name="bus", vehicle=BUS, reaction_time=1.2, emergency_deceleration=2.5),
+    # a leader assumed to brake more gently than the follower (aF < aE): the closest approach
+    # of the worst case can come while both still brake
+    ms.VehicleClass(
+        name="gentle",
+        vehicle=CAR,
+        reaction_time=0.8,
+        emergency_deceleration=5.0,
+        failure_deceleration=2.0,
+    ),
 )
 
 
@@ -73,8 +82,8 @@ LIGHTS = (ms.TrafficLight(600.0, 20.0, 25.0), ms.TrafficLight(1500.0, 30.0, 20.0
 @pytest.mark.parametrize("case", ["line", "ring", "street"])
 def test_kernel_steps_like_the_numpy_reference(case):
     """Validation against an independent implementation: a mixed platoon (driver with comfort
-    criterion, CBTC brick wall, a bus with transmission stages; a car with an effort curve and
-    regenerative braking) on a 2 % grade: on the line released 3 m apart at 12 m/s, so that
+    criterion, CBTC brick wall, a bus with transmission stages, a driver assuming aF < aE; a car
+    with an effort curve and regenerative braking) on a 2 % grade: on the line released 3 m apart at 12 m/s, so that
     followers brake at up to aE; on a dense ring from standstill, so that vehicles stand and
     start one after the other, force- and power-limited; on a street with three grades, three
     limits (a drop to 8 m/s) and two traffic lights, so that vehicles brake for the lower limit
@@ -83,7 +92,7 @@ def test_kernel_steps_like_the_numpy_reference(case):
     works summed over the run equal the kernel's ledger to 1e-9 relative."""
     ring = case == "ring"
     n, dt, steps = 12, 0.5, (360 if case == "street" else 240)
-    cls = np.array([k % 3 for k in range(n)])
+    cls = np.array([k % len(CLASSES) for k in range(n)])
     length = {"line": 20_000.0, "ring": 200.0, "street": STREET.length}[case]
     route = STREET if case == "street" else tv.Route.simple(length, grade=0.02, speed_limit=16.0)
     lights = LIGHTS if case == "street" else ()

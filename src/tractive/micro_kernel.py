@@ -44,10 +44,14 @@ if __name__.endswith("_reference"):
         return deco
 
     prange = range
+    from tractive.spacing import worst_case_gap as _compiled_gap
+
+    worst_case_gap = _compiled_gap.py_func
 else:
     from numba import njit, prange
 
     from tractive import kernel as _K
+    from tractive.spacing import worst_case_gap
 
 physics_step = _K.physics_step
 
@@ -131,9 +135,8 @@ NV = 8
 
 # ---- derived law constants (filled by the orchestrator for the step dt) --------------------------
 W_SAFE_B = 12  # TE − dt (>= 0) + dt/2
-W_SAFE_AEFF = 13  # max(aF, aE)
-W_COMF_B = 14  # TC − dt (>= 0) + dt/2
-NLAW_ALL = 15
+W_COMF_B = 13  # TC − dt (>= 0) + dt/2
+NLAW_ALL = 14
 
 
 @njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
@@ -151,29 +154,51 @@ def _lookup(pos, val, s):
 
 
 @njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
-def safe_speed(gap, v, v_lead, ae, af_eff, b_coef, dt, min_gap):
-    """Largest speed at the end of the step that keeps gap >= dS (Eq. 2.6) whatever the leader
-    does within its failure deceleration during the step (synchronous update), m/s.
+def safe_speed(gap, v, v_lead, ae, af, b_coef, dt, min_gap):
+    """Largest speed v2 at the end of the step that keeps gap >= dS + min gap, with dS the
+    exact worst-case gap of :func:`tractive.spacing.worst_case_gap` (Eq. 2.6), whatever the
+    leader does within its failure deceleration aF during the step (synchronous update), m/s.
 
-    ``af_eff`` = max(aF, aE) (a leader braking harder than the follower is the worse case),
-    ``b_coef`` = max(TE − dt, 0) + dt/2: the update itself adds one step of reaction delay.
-    Solves v²/(2aE) + b·v <= g. When not even v = 0 at the end of a full step keeps the gap
-    (g <= 0), returns −d with d the distance left to stop in (the caller brakes with v²/(2d)).
+    ``b_coef`` = T + dt/2 with T = max(TE − dt, 0): the update itself adds one step of
+    reaction delay. With the leader at its worst end-of-step state (braked at aF: run s1,
+    speed w) the room is g0 = gap + s1 − v·dt/2 − min gap, and v2 is the largest root of
+    v2·dt/2 + dS(v2, w, T) <= g0 (the follower moves at the mean speed). dS is increasing in
+    v2, and piecewise: 0 (v2·dt/2 <= g0 gives v2 <= 2·g0/dt); Eq. 2.6 (closest approach at
+    standstill: v2²/(2aE) + b·v2 <= g0 + w²/(2aF)); and, for aF < aE with
+    w − aF·T <= v2 <= aE·(w/aF − T), the closest approach while both brake, where with
+    y = v2 − (w − aF·T): dS = −aF·T²/2 + T·y + y²/(2(aE − aF)). Each piece is solved in
+    closed form. When not even v2 = 0 keeps the gap (g0 <= 0), returns −d with d the distance
+    left to stop in (the caller brakes with v²/(2d)).
     """
-    if math.isinf(af_eff):
-        g = gap - 0.5 * v * dt - min_gap
-    elif v_lead < af_eff * dt:
-        g = gap + 0.5 * v_lead * v_lead / af_eff - 0.5 * v * dt - min_gap
+    if math.isinf(af):
+        run = 0.0
+        w = 0.0
+        s1 = 0.0
+    elif v_lead < af * dt:
+        run = 0.5 * v_lead * v_lead / af
+        w = 0.0
+        s1 = 0.0
     else:
-        v1n = v_lead - af_eff * dt
-        g = gap + v_lead * dt - 0.5 * af_eff * dt * dt + v1n * v1n / (2.0 * af_eff)
-        g -= 0.5 * v * dt + min_gap
-    if g <= 0.0:
+        w = v_lead - af * dt
+        run = v_lead * dt - 0.5 * af * dt * dt
+        s1 = w * w / (2.0 * af)
+    g0 = gap + run - 0.5 * v * dt - min_gap
+    if g0 <= 0.0:
         # no full step at any speed: stop inside the step within the distance that is left
         # (returned as a negative number: −distance, m)
-        left = g + 0.5 * v * dt
-        return -max(left, 1e-12)
-    return (math.sqrt(b_coef * b_coef + 2.0 * g / ae) - b_coef) * ae
+        return -max(g0 + 0.5 * v * dt, 1e-12)
+    vs = (math.sqrt(b_coef * b_coef + 2.0 * (g0 + s1) / ae) - b_coef) * ae
+    vs = min(vs, 2.0 * g0 / dt)
+    if af < ae:
+        te = b_coef - 0.5 * dt
+        lo = w - af * te
+        if lo <= vs <= ae * (w / af - te):
+            # closest approach while both still brake (the leader brakes more gently)
+            kap = ae - af
+            r = max(g0 - 0.5 * lo * dt + 0.5 * af * te * te, 0.0)
+            vb = lo + (math.sqrt(b_coef * b_coef + 2.0 * r / kap) - b_coef) * kap
+            vs = min(vs, vb)
+    return vs
 
 
 @njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
@@ -188,12 +213,9 @@ def comfort_speed(gap, v, v_lead, ac, b_coef, dt, min_gap):
 
 @njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
 def equilibrium_gap(law, v, v_lead):
-    """Gap (m) a follower of this law keeps behind a leader: max(Eq. 2.6, Eq. 2.7, min gap)."""
-    ae = law[W_AE]
-    af = max(law[W_AF], ae)
-    d = law[W_TE] * v + v * v / (2.0 * ae)
-    if not math.isinf(af):
-        d -= v_lead * v_lead / (2.0 * af)
+    """Gap (m) a follower of this law keeps behind a leader: max(dS, Eq. 2.7) + min gap, with dS
+    the exact worst-case gap of :func:`tractive.spacing.worst_case_gap` (Eq. 2.6)."""
+    d = worst_case_gap(v, v_lead, law[W_TE], law[W_AE], law[W_AF])
     if law[W_AC] > 0.0:
         dc = law[W_TC] * v + (v * v - v_lead * v_lead) / (2.0 * law[W_AC])
         d = max(d, dc)
@@ -231,7 +253,7 @@ def _follow(gap, v, vlead, law, dt, dec, vt, lower, a_cap):
     within the distance left when not even a standstill at the end of the step is safe.
     Returns (vt, lower, a_cap)."""
     aem = law[W_AE]
-    vs = safe_speed(gap, v, vlead, aem, law[W_SAFE_AEFF], law[W_SAFE_B], dt, law[W_MINGAP])
+    vs = safe_speed(gap, v, vlead, aem, law[W_AF], law[W_SAFE_B], dt, law[W_MINGAP])
     if vs < 0.0:
         a_cap = min(a_cap, -v * v / (2.0 * -vs))
         vt = 0.0

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from tractive import forces as F
+from tractive.spacing import safe_distance
 
 
 def _class_arrays(classes: Sequence[Any], cls: np.ndarray) -> dict[str, np.ndarray]:
@@ -35,7 +36,7 @@ def _class_arrays(classes: Sequence[Any], cls: np.ndarray) -> dict[str, np.ndarr
                 "share": v.regeneration_share,
                 "te": c.TE,
                 "ae": c.aE,
-                "af": max(c.aF, c.aE),  # a leader braking harder than the follower is worse
+                "af": c.aF,
                 "tc": c.comfort_time,
                 "ac": c.comfort_deceleration or 0.0,
                 "gap0": c.min_gap,
@@ -49,6 +50,24 @@ def _largest_speed(a: np.ndarray, b: np.ndarray | float, room: np.ndarray) -> np
     """Largest v >= 0 with v²/(2a) + b·v <= room (0 for room <= 0)."""
     r = np.maximum(room, 0.0)
     return (np.sqrt(b * b + 2.0 * r / a) - b) * a
+
+
+def _largest_safe_speed(
+    room: np.ndarray, dt: float, w: np.ndarray, te: np.ndarray, ae: np.ndarray, af: np.ndarray
+) -> np.ndarray:
+    """Largest v2 >= 0 with v2·dt/2 + dS(v2, w) <= room, dS = spacing.safe_distance (the exact
+    worst-case gap, with reaction time ``te``), found by bisection (dS grows with v2); 0 where
+    room <= 0. A numerical inverse, independent of the kernel's closed-form one."""
+    lo = np.zeros_like(room)
+    hi = np.maximum(2.0 * room / dt, 0.0)  # dS >= 0: v2·dt/2 <= room
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        ok = 0.5 * mid * dt + safe_distance(mid, w, te, ae, af) <= room
+        lo = np.where(ok, mid, lo)
+        hi = np.where(ok, hi, mid)
+        if np.all(hi - lo <= 1e-13 * np.maximum(hi, 1.0)):
+            break
+    return lo
 
 
 def driver_step(
@@ -72,8 +91,10 @@ def driver_step(
     Decision (from the state at the start of the step), in this order: the target speed is
     min(VL, limit here) and, on an open line, at most the speed from which the service
     deceleration still reaches a lower next limit at its start one step later; it is lowered
-    to the largest end-of-step speed v₂ that keeps Eq. 2.6 to a leader that brakes at
-    max(aF, aE) during the step (reaction time TE − dt: the update adds one step) and, when
+    to the largest end-of-step speed v₂ that keeps the exact worst-case gap of Eq. 2.6
+    (:func:`tractive.spacing.safe_distance`, reaction time TE − dt: the update adds one step)
+    to a leader that brakes at aF during the step, the follower moving at its mean speed
+    (found by bisection), and, when
     the class has a comfort deceleration, to the speed that keeps Eq. 2.7 to a leader going on
     at constant speed; a red light ahead that the vehicle can still stop for at its service
     deceleration lowers v₂ to the speed that stops 0.5 m before it. The demanded acceleration
@@ -116,18 +137,17 @@ def driver_step(
         xl[0], vl[0], ll[0] = np.inf, 0.0, 0.0
     gap = xl - ll - x
     has_leader = np.isfinite(xl)
-    # where the leader can be at the end of the step, braking at af, plus its stopping distance
+    # where the leader can be at the end of the step, braking at af, and its speed then
     af = p["af"]
     with np.errstate(invalid="ignore", divide="ignore"):
         t_stop = np.where(np.isinf(af), 0.0, np.minimum(vl / af, dt))
-        lead_run = np.where(
-            np.isinf(af),
-            0.0,
-            vl * t_stop - 0.5 * af * t_stop**2 + (vl - af * t_stop) ** 2 / (2 * af),
-        )
+        lead_run = np.where(np.isinf(af), 0.0, vl * t_stop - 0.5 * af * t_stop**2)
+        w_lead = np.where(np.isinf(af), 0.0, np.maximum(vl - af * t_stop, 0.0))
     room = gap + lead_run - 0.5 * v * dt - p["gap0"]  # the follower moves (v + v₂)/2·dt
-    b_safe = np.maximum(p["te"] - dt, 0.0) + 0.5 * dt
-    v_safe = _largest_speed(p["ae"], b_safe, room)
+    t_react = np.maximum(p["te"] - dt, 0.0)
+    v_safe = np.zeros(n)
+    m = has_leader & (room > 0.0)
+    v_safe[m] = _largest_safe_speed(room[m], dt, w_lead[m], t_react[m], p["ae"][m], af[m])
     target = np.minimum(limits[li], p["vl"])
     lower = -p["dec"]
     if not ring:

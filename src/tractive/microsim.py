@@ -470,7 +470,6 @@ def run(
     LAW = np.zeros((len(sc.classes), M.NLAW_ALL))
     LAW[:, : M.NLAW] = [c.law_row() for c in sc.classes]
     LAW[:, M.W_SAFE_B] = np.maximum(LAW[:, M.W_TE] - sc.dt, 0.0) + 0.5 * sc.dt
-    LAW[:, M.W_SAFE_AEFF] = np.maximum(LAW[:, M.W_AF], LAW[:, M.W_AE])
     LAW[:, M.W_COMF_B] = np.maximum(LAW[:, M.W_TC] - sc.dt, 0.0) + 0.5 * sc.dt
     X = np.zeros((M.NX, max(n, 1)))
     XN = np.zeros((M.NX, max(n, 1)))

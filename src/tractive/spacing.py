@@ -9,10 +9,12 @@ of the microsimulation, so that a simulated platoon and the closed-form capacity
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from tractive.errors import ParameterError
 
@@ -65,6 +67,58 @@ def safe_distance_seed(
     )
 
 
+@njit(cache=True)
+def worst_case_gap(v2: float, v1: float, te: float, ae: float, af: float) -> float:
+    """Exact worst-case safe gap of seed Eq. 2.6 / §2.5.3 for scalars, m (numba-compiled; the one
+    implementation behind :func:`safe_distance` and the microsimulation's control laws).
+
+    Parameters
+    ----------
+    v2, v1 : float
+        Speeds of the follower and of the leader [m/s], >= 0.
+    te : float
+        Reaction time TE of the follower [s], >= 0.
+    ae : float
+        Emergency deceleration aE of the follower [m/s²], > 0.
+    af : float
+        Failure deceleration aF of the leader [m/s²], > 0; ``inf`` is the brick wall.
+
+    Returns
+    -------
+    float
+        The largest closing distance max_t (x2(t) − x1(t)) [m], >= 0, of the manoeuvre in
+        which the leader brakes at aF from now and the follower brakes at aE after TE.
+
+    Notes
+    -----
+    The relative speed u(t) = v2(t) − v1(t) grows while the follower reacts. For aF >= aE
+    (and the brick wall) it keeps growing or stays positive until the follower stops, so the
+    closest approach is at standstill: Eq. 2.6, dS = TE·v2 + v2²/(2aE) − v1²/(2aF). For
+    aF < aE it falls at aE − aF once both brake; when it reaches 0 with both still moving
+    (u(TE) >= 0 and the follower stops first, TE + v2/aE <= v1/aF) the closest approach is
+    at the common speed w = (aE·v1 − aF·v2 − aE·aF·TE)/(aE − aF), and
+    dS = Eq. 2.6 + w²·(1/aF − 1/aE)/2 (the two vehicles still need v²/(2a) each to stop).
+    """
+    d = te * v2 + v2 * v2 / (2.0 * ae)
+    if math.isinf(af):
+        return d
+    d -= v1 * v1 / (2.0 * af)  # Eq. 2.6: closest approach at standstill
+    if af < ae and v2 - v1 + af * te >= 0.0 and te + v2 / ae <= v1 / af:
+        w = (ae * v1 - af * v2 - ae * af * te) / (ae - af)  # common speed while both brake
+        d += 0.5 * w * w * (1.0 / af - 1.0 / ae)
+    return max(d, 0.0)
+
+
+@njit(cache=True)
+def _worst_case_gaps(
+    v2: np.ndarray, v1: np.ndarray, te: np.ndarray, ae: np.ndarray, af: np.ndarray
+) -> np.ndarray:
+    out = np.empty(v2.size)
+    for k in range(v2.size):
+        out[k] = worst_case_gap(v2[k], v1[k], te[k], ae[k], af[k])
+    return out
+
+
 def safe_distance(
     v_follower: ArrayLike,
     v_leader: ArrayLike,
@@ -81,38 +135,19 @@ def safe_distance(
     ``TE·v2 + v2²/(2aE) − v1²/(2aF)`` (always so for aF >= aE and for the brick wall
     aF = inf); when the leader brakes more gently than the follower (aF < aE) the closest approach
     can happen while both still move and the result exceeds Eq. 2.6. Never negative.
+
+    Vectorised (broadcasting) over :func:`worst_case_gap`, the same compiled function the
+    microsimulation's control laws use.
     """
     v2 = _check_nonneg("v_follower", v_follower)
     v1 = _check_nonneg("v_leader", v_leader)
     te = _check_nonneg("reaction_time", reaction_time)
     ae = _check_positive("emergency_deceleration", emergency_deceleration)
     af = _check_positive("failure_deceleration", failure_deceleration, allow_inf=True)
-    v2, v1, te, ae, af = np.broadcast_arrays(v2, v1, te, ae, af)
-    inf = np.isinf(af)
-    af_safe = np.where(inf, 1.0, af)
-    t1s = np.where(inf, 0.0, v1 / af_safe)  # leader stops
-    t2s = te + v2 / ae  # follower stops
-
-    def x1(t: np.ndarray) -> np.ndarray:
-        tt = np.minimum(t, t1s)
-        return np.where(inf, 0.0, v1 * tt - 0.5 * af_safe * tt * tt)
-
-    def x2(t: np.ndarray) -> np.ndarray:
-        tb = np.clip(t - te, 0.0, v2 / ae)
-        return v2 * np.minimum(t, te) + v2 * tb - 0.5 * ae * tb * tb
-
-    cands = [np.zeros_like(v2), np.minimum(te, t2s), np.minimum(t1s, t2s), t2s]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        # equal speeds while the follower still reacts: v2 = v1 − aF·t
-        ta = np.where(inf, 0.0, (v1 - v2) / af_safe)
-        cands.append(np.clip(ta, 0.0, np.minimum(te, t2s)))
-        # equal speeds while both brake: v2 − aE(t − TE) = v1 − aF·t
-        tb = (v2 + ae * te - v1) / (ae - af_safe)
-        tb = np.where(inf | ~np.isfinite(tb), 0.0, tb)
-        cands.append(np.clip(tb, 0.0, t2s))
-    best = np.zeros_like(v2)
-    for t in cands:
-        best = np.maximum(best, x2(t) - x1(t))
+    arrays = np.broadcast_arrays(v2, v1, te, ae, af)
+    shape = arrays[0].shape
+    flat = [np.ascontiguousarray(a, dtype=float).ravel() for a in arrays]
+    best = _worst_case_gaps(*flat).reshape(shape)
     return best if best.ndim else float(best)
 
 
