@@ -14,6 +14,7 @@ from tractive import microsim as ms
 from tractive.arrivals import overflow_probability
 from tractive.capacity import (
     fixed_block_headway,
+    fixed_block_headway_distance,
     min_spacing_capacity,
     min_spacing_flow,
 )
@@ -67,19 +68,26 @@ def crossing_times(traj, x):
     v0=st.floats(0.0, 30.0),
     te=st.floats(0.2, 2.0),
     ae=st.floats(2.0, 6.0),
-    af=st.floats(1.0, 9.0),
+    af_ratio=st.one_of(st.floats(0.2, 1.0), st.just(1.0), st.floats(1.0, 3.0)),
     extra=st.floats(0.0, 30.0),
     segments=st.lists(
         st.tuples(st.floats(0.5, 15.0), st.floats(-1.0, 1.0)), min_size=1, max_size=8
     ),
     dt=st.sampled_from([0.1, 0.2, 0.5]),
 )
-def test_no_collision_when_leader_brakes_within_af(v0, te, ae, af, extra, segments, dt):
+def test_no_collision_when_leader_brakes_within_af(v0, te, ae, af_ratio, extra, segments, dt):
     """Property: the leader follows an adversarial acceleration trace whose braking never
     exceeds the followers' assumed failure deceleration aF (here: any value in [−aF, 1] m/s²,
     including full aF stops); from any feasible start (gap >= the law's safe gap) no follower
-    ever comes closer than 0 m (the gap invariant of Eq. 2.6)."""
+    ever comes closer than 0 m (the gap invariant of Eq. 2.6). aF = 0.2…3 × aE: a leader
+    assumed to brake more gently than the follower (aF < aE, where the worst case's closest
+    approach can come while both still brake), as hard, or harder. With aF >= aE the followers
+    (braking at most aE) are leaders within aF of the next ones, so a platoon of three is
+    checked; with aF < aE only the follower of the trace is (a follower braking at aE > aF
+    breaks the next one's assumption: the seed's law is safe only against leaders within
+    aF)."""
     te = max(te, dt)
+    af = af_ratio * ae
     t, trace = 0.0, []
     for dur, frac in segments:
         trace.append((t, frac * af if frac < 0 else frac))
@@ -92,7 +100,10 @@ def test_no_collision_when_leader_brakes_within_af(v0, te, ae, af, extra, segmen
         route=tv.Route.simple(1e5, speed_limit=40.0),
         classes=(lead, fol),
         demand=ms.Demand(
-            kind="platoon", initial_speed=v0, initial_gap=gap, class_sequence=(0, 1, 1, 1)
+            kind="platoon",
+            initial_speed=v0,
+            initial_gap=gap,
+            class_sequence=(0, 1, 1, 1) if af >= ae else (0, 1),
         ),
         duration=t + 40.0,
         dt=dt,
@@ -125,6 +136,32 @@ def test_platoon_flow_matches_min_spacing_flow(v_kmh):
     expected = min_spacing_flow(v, 1.0, 3.0, 5.0, CAR.vehicle_length) * 3600
     assert res.collisions == 0
     assert flows == pytest.approx(np.full(flows.size, expected), rel=0.02)
+
+
+@pytest.mark.parametrize("af", [5.0, 3.0, 2.0, np.inf], ids=["aF>aE", "aF=aE", "aF<aE", "wall"])
+@pytest.mark.parametrize("v_kmh", [15.0, 40.0, 72.0, 110.0])
+def test_platoon_flow_equals_min_spacing_flow_for_every_af(af, v_kmh):
+    """Law 1 (TE = 1 s, aE = 3 m/s²) for a leader assumed to brake harder, as hard, more
+    gently than the follower, or to stop dead (brick wall): 40 vehicles released as fast as the
+    law allows at line speed v pass the end of the line at the flow
+    capacity.min_spacing_flow(v) = v/(dS(v, v) + L) within 2 % (mean exit headway of vehicles
+    5…40), and none ever brakes (the kernel keeps exactly the gap the spacing law asks for)."""
+    v = v_kmh / 3.6
+    expected = min_spacing_flow(v, 1.0, 3.0, af, CAR.vehicle_length)
+    sc = ms.Scenario(
+        route=tv.Route.simple(1000.0, speed_limit=v),
+        classes=(driver(failure_deceleration=af),),
+        demand=ms.Demand(kind="max", vehicles=40),
+        duration=1000.0 / v + 1.2 * 40 / expected,
+        dt=0.2,
+    )
+    res = ms.run(sc)
+    t_out = res.vehicles["exit_time_s"].to_numpy()[5:]
+    assert np.isfinite(t_out).all()
+    flow = (t_out.size - 1) / (t_out[-1] - t_out[0])
+    assert flow == pytest.approx(expected, rel=0.02)
+    assert res.collisions == 0
+    assert res.vehicles["speed_mps"].min() == pytest.approx(v)
 
 
 def test_platoon_flow_maximum_matches_q_and_vcrit():
@@ -255,6 +292,64 @@ def test_fixed_block_signals_protect_a_slow_train():
     assert res.vehicles["min_gap_m"].iloc[1:].min() > lb * 0.5
     fast_min = res.trajectories[res.trajectories["vehicle"] > 0].groupby("vehicle")["speed_mps"]
     assert (fast_min.min() < 30 / 3.6 + 1e-6).all()  # they had to slow down
+
+
+def _follower_brakes(aspects, spacing, block_length=None, dt=0.2):
+    """Two trains at vmax, ``spacing`` m head to head: does the second ever brake?"""
+    metro = tv.preset("metro")
+    vmax = 80 / 3.6
+    cls = ms.VehicleClass("metro", metro, law="fixed-block", sighting_margin=150.0)
+    sc = ms.Scenario(
+        route=tv.Route.simple(6000.0, speed_limit=vmax),
+        classes=(cls,),
+        demand=ms.Demand(
+            kind="platoon",
+            vehicles=2,
+            initial_speed=vmax,
+            initial_gap=spacing - metro.vehicle_length,
+        ),
+        duration=100.0,
+        dt=dt,
+        aspects=aspects,
+        block_length=block_length,
+        trajectories=True,
+        trajectory_every=1,
+    )
+    res = ms.run(sc)
+    tr = res.trajectories
+    assert res.collisions == 0
+    return bool(tr[tr["vehicle"] == 1]["speed_mps"].min() < vmax - 1e-9), sc
+
+
+@pytest.mark.parametrize("aspects", [2, 3, 4])
+def test_fixed_block_unimpeded_spacing_equals_closed_form_for_n_aspects(aspects):
+    """Signals with n aspects, read at the sighting distance LE: the smallest steady spacing
+    at which a following train never brakes (found by bisection over simulated pairs of
+    trains) is the closed-form headway distance DH = LE + LT + (n − 1)·LB (seed §2.5.5,
+    capacity.fixed_block_headway_distance; for n = 2 with a given LB) within one step's
+    travel, and a train one step's travel closer brakes."""
+    metro = tv.preset("metro")
+    vmax, dt = 80 / 3.6, 0.2
+    lb = 300.0 if aspects == 2 else None
+    _, sc = _follower_brakes(aspects, 1000.0, lb, dt)
+    if aspects == 2:
+        dh = 150.0 + metro.vehicle_length + sc.effective_block_length
+    else:
+        dh = fixed_block_headway_distance(
+            vmax, metro.emergency_deceleration, metro.vehicle_length, 150.0, aspects
+        )
+    # brakes at lo (the leader's tail is just past the signal when the follower sees it),
+    # runs unimpeded at hi
+    lo, hi = 150.0 + metro.vehicle_length + 1.0, 2.0 * dh
+    assert _follower_brakes(aspects, lo, lb, dt)[0] and not _follower_brakes(aspects, hi, lb, dt)[0]
+    while hi - lo > 0.25 * vmax * dt:
+        mid = 0.5 * (lo + hi)
+        if _follower_brakes(aspects, mid, lb, dt)[0]:
+            lo = mid
+        else:
+            hi = mid
+    assert abs(hi - dh) <= vmax * dt
+    assert _follower_brakes(aspects, dh - 1.01 * vmax * dt, lb, dt)[0]
 
 
 # ---- random arrivals at a red light -------------------------------------------------------------

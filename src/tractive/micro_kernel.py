@@ -10,10 +10,17 @@ decides the demanded acceleration:
   when a comfortable stop is possible.
 * ``LAW_TIMETABLE`` (bus, tram, law 2): the driver law plus stops: brake exactly onto each stop,
   dwell, and do not leave before the scheduled departure.
-* ``LAW_FIXED_BLOCK`` (trains, law 3, Fig. 2.20): blocks of length LB; the signal at the entrance
-  of block b is red when b is occupied, yellow when b + 1 is, green otherwise; a driver reads
-  the next signal at the sighting distance LE; red: stop before it; yellow: stop before the
-  following signal.
+* ``LAW_FIXED_BLOCK`` (trains, law 3, Fig. 2.20): blocks of length LB and n aspects; the signal
+  at the entrance of block b shows stop when b is occupied, a restrictive aspect when one of
+  the next n − 2 blocks is (stop before the signal of the first occupied one), clear
+  otherwise. A driver reads the next signal when it comes into sight, LE before it, and
+  reacts to the aspect shown at that moment: a restrictive aspect (or stop) sets the stop
+  point and a braking curve from the present speed (the train brakes from there on); the
+  driver then keeps watching that signal and follows it only when it improves. So a train
+  runs unimpeded exactly when its signal is clear at sighting: at a spacing of at least
+  LE + LT + (n − 1)·LB (seed §2.5.5). When the service brake no longer suffices to stop
+  before the stop point the driver brakes as hard as needed (up to aE), automatic train
+  protection at aE.
 
 Update scheme: synchronous. All vehicles decide from the state at the start of the step (in
 parallel), then all move. The safe-distance law therefore assumes the leader may brake at aF
@@ -101,6 +108,8 @@ W_ATP = 11  # fixed block: 1 = automatic train protection brakes at aE when serv
 #             no longer suffices to stop before a red signal
 NLAW = 12  # columns given by the class; NLAW_ALL with the derived ones
 
+STOP_MARGIN = 1.0  # fixed block: trains stop this far before a signal at stop, m
+
 # ---- light rows: position, red time, green time, offset (s), and the state of the step ----
 LIGHT_RED = 4  # 1 while red (set by advance every step)
 NLIGHT = 5
@@ -131,7 +140,9 @@ V_NEXTSTOP = 4
 V_SCHED = 5  # timetable base time (scheduled departure at the origin)
 V_STOPERR = 6  # largest stop position error, m
 V_MINGAP = 7  # smallest gap to the leader seen, m
-NV = 8
+V_SIGNAL = 8  # fixed block: index of the last signal read at its sighting point (−1 none)
+V_CAUTION = 9  # fixed block: deceleration of the braking curve to the stop point, m/s²
+NV = 10
 
 # ---- derived law constants (filled by the orchestrator for the step dt) --------------------------
 W_SAFE_B = 12  # TE − dt (>= 0) + dt/2
@@ -304,6 +315,23 @@ def _leader(i, first, last, ring, X, S, cls, LAW, length):
 
 
 @njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
+def _free_blocks(occ, kb, aspects):
+    """Aspect of the signal at the entrance of block kb with n = ``aspects`` aspects, as the
+    number k of free blocks from kb on before the first occupied one, at most n − 1: k = 0
+    is stop (kb occupied), 1 <= k <= n − 2 a restrictive aspect (stop before the signal of
+    block kb + k), k = n − 1 clear (the n − 1 blocks kb … kb + n − 2 are free). Blocks
+    outside the line (before the origin, beyond its end) are free."""
+    nb = occ.shape[0]
+    k = 0
+    while k < aspects - 1:
+        b = kb + k
+        if b >= 0 and b < nb and occ[b] > 0:
+            return k
+        k += 1
+    return k
+
+
+@njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
 def _control(
     i,
     j,
@@ -386,30 +414,41 @@ def _control(
                 a_stop = -v * v / (2.0 * d)
                 a_cmd = max((vt - v) / dt, lower)
                 return max(min(a_cmd, a_stop), -aem), False
-    # ---- fixed block signalling
+    # ---- fixed block signalling (n aspects, decision at sighting)
     if kind == LAW_FIXED_BLOCK:
         lb = consts[C_BLOCK]
-        kb = int(math.floor(x / lb)) + 1
-        sig = kb * lb
-        nb = occ.shape[0]
-        if sig - x <= law[W_SIGHT]:
-            if kb < nb and occ[kb] > 0:
-                S[V_TARGET, i] = sig - 1.0
-            elif kb + 1 < nb and occ[kb + 1] > 0:
-                S[V_TARGET, i] = sig + lb - 1.0
-            else:
-                S[V_TARGET, i] = np.inf
+        n_asp = int(consts[C_ASPECTS])
+        kb = int(math.floor(x / lb)) + 1  # the next signal, at the entrance of block kb
+        far = int(math.floor((x + max(law[W_SIGHT], 2.0 * STOP_MARGIN)) / lb))  # last in sight
+        if far >= kb:
+            # the stop point the signals in sight show now (inf: all clear)
+            t_view = np.inf
+            for js in range(kb, far + 1):
+                k = _free_blocks(occ, js, n_asp)
+                if k < n_asp - 1:
+                    t_view = min(t_view, (js + k) * lb - STOP_MARGIN)
+            if far > S[V_SIGNAL, i]:
+                # a signal comes into sight: the driver reacts to the aspect shown now; a new
+                # or nearer stop point sets a braking curve from the present speed
+                S[V_SIGNAL, i] = far
+                if t_view < S[V_TARGET, i]:
+                    d = t_view - x
+                    a_r = v * v / (2.0 * d) if d > 0.0 else dec
+                    S[V_CAUTION, i] = max(a_r, 0.5 * dec)
+                S[V_TARGET, i] = t_view
+            elif t_view > S[V_TARGET, i]:
+                S[V_TARGET, i] = t_view  # a signal in sight has cleared (aspects only improve)
         tgt = S[V_TARGET, i]
         if not math.isinf(tgt):
             d = tgt - x
             if d <= 0.0:
                 return (-aem if v > 0.0 else 0.0), False
-            if d <= v * v / (2.0 * dec) + 2.0 * v * dt:
-                a_need = v * v / (2.0 * d)
-                if law[W_ATP] > 0.5 and a_need > dec:
+            a_need = v * v / (2.0 * d)
+            if a_need > dec:  # the service brake no longer suffices to stop before it
+                if law[W_ATP] > 0.5:
                     return -aem, False  # automatic emergency brake
                 return max(-a_need, -aem), False
-            vt = min(vt, math.sqrt(2.0 * dec * max(d - 2.0 * v * dt, 0.0)))
+            vt = min(vt, math.sqrt(2.0 * S[V_CAUTION, i] * max(d - v * dt, 0.0)))
     return _command(vt, v, dt, p[P_ACC], lower, a_cap, aem), False
 
 
@@ -780,6 +819,7 @@ def advance(nsteps, state, X, XN, S, cls, entry_time, ledger, fleet, line, det, 
                 S[V_TIN, k] = t - pos / v_in if v_in > 0 else t
                 S[V_TOUT, k] = np.nan
                 S[V_TARGET, k] = np.inf
+                S[V_SIGNAL, k] = -1.0
                 S[V_SCHED, k] = entry_time[k]
                 S[V_MINGAP, k] = np.inf
                 S[V_NEXTSTOP, k] = consts[C_FIRST_STOP]

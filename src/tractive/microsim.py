@@ -266,10 +266,12 @@ class Scenario:
         for lt in self.lights:
             if lt.position > self.route.length:
                 raise ParameterError("lights.position", f"must be <= {self.route.length} m")
-        if int(self.aspects) != self.aspects or self.aspects < 3:
-            raise ParameterError("aspects", f"must be an integer >= 3 (got {self.aspects})")
+        if int(self.aspects) != self.aspects or self.aspects < 2:
+            raise ParameterError("aspects", f"must be an integer >= 2 (got {self.aspects})")
         if self.block_length is not None:
             _positive("block_length", self.block_length)
+        elif self.aspects == 2 and any(c.law == "fixed-block" for c in self.classes):
+            raise ParameterError("block_length", "must be given with 2 aspects (stop / clear)")
         if self.trajectory_every < 1:
             raise ParameterError("trajectory_every", "must be >= 1")
         if self.ring and self.demand.kind != "platoon":
@@ -277,8 +279,9 @@ class Scenario:
 
     @property
     def effective_block_length(self) -> float:
-        """LB (m): given, or the braking distance at the line speed of the fixed-block class
-        spread over n − 2 blocks (seed §2.5.5); 0 without fixed-block classes."""
+        """LB (m): given (required with n = 2 aspects), or the braking distance at the line
+        speed of the fixed-block class spread over n − 2 blocks (seed §2.5.5); 0 without
+        fixed-block classes."""
         if self.block_length is not None:
             return self.block_length
         fb = [c for c in self.classes if c.law == "fixed-block"]
@@ -605,6 +608,7 @@ def _place_platoon(
     X[M.X_V, :n] = v0
     S[M.V_TOUT, :n] = np.nan
     S[M.V_TARGET, :n] = np.inf
+    S[M.V_SIGNAL, :n] = -1.0
     S[M.V_MINGAP, :n] = np.inf
     state[1] = 0
     state[2] = n
