@@ -134,3 +134,15 @@ def test_compare_modes_table():
     assert (df["pphpd_full"] >= df["pphpd_occupancy"]).all()
     with pytest.raises(ParameterError, match="mode"):
         C.compare_modes(["zeppelin"])
+
+
+def test_gentle_leader_flow_uses_the_exact_worst_case_gap():
+    """aF < aE (issue 8): at 20 m/s, TE 1 s, aE 3, aF 2 m/s², L 4.5 m the safe gap is the
+    closest approach while both brake, aE·aF·TE²/(2(aE − aF)) = 3 m, so f = 20/(3 + 4.5) veh/s =
+    9600 veh/h (Eq. 2.6 with max(aF, aE) would give 20 m and 2,940 veh/h); the flow still grows
+    with speed, so the capacity is the flow at the line speed."""
+    assert C.min_spacing_flow(20.0, 1.0, 3.0, 2.0, 4.5) * 3600 == pytest.approx(9600.0)
+    v = np.linspace(1.0, 40.0, 80)
+    assert np.all(np.diff(C.min_spacing_flow(v, 1.0, 3.0, 2.0, 4.5)) > 0)
+    cap = C.min_spacing_capacity(1.0, 3.0, 2.0, 4.5, line_speed=20.0)
+    assert cap.at_line_speed and cap.capacity_per_hour == pytest.approx(9600.0)

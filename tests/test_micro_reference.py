@@ -83,13 +83,13 @@ LIGHTS = (ms.TrafficLight(600.0, 20.0, 25.0), ms.TrafficLight(1500.0, 30.0, 20.0
 def test_kernel_steps_like_the_numpy_reference(case):
     """Validation against an independent implementation: a mixed platoon (driver with comfort
     criterion, CBTC brick wall, a bus with transmission stages, a driver assuming aF < aE; a car
-    with an effort curve and regenerative braking) on a 2 % grade: on the line released 3 m apart at 12 m/s, so that
-    followers brake at up to aE; on a dense ring from standstill, so that vehicles stand and
-    start one after the other, force- and power-limited; on a street with three grades, three
-    limits (a drop to 8 m/s) and two traffic lights, so that vehicles brake for the lower limit
-    and stop at red (the general update). Every kernel
-    step equals the reference step from the same state to 1e-9 m and m/s, and the reference's
-    works summed over the run equal the kernel's ledger to 1e-9 relative."""
+    with an effort curve and regenerative braking) on a 2 % grade: on the line released 3 m
+    apart at 12 m/s, so that followers brake at up to aE; on a dense ring from standstill, so
+    that vehicles stand and start one after the other, force- and power-limited; on a street
+    with three grades, three limits (a drop to 8 m/s) and two traffic lights, so that vehicles
+    brake for the lower limit and stop at red (the general update). Every kernel step equals
+    the reference step from the same state to 1e-9 m and m/s, and the reference's works summed
+    over the run equal the kernel's ledger to 1e-9 relative."""
     ring = case == "ring"
     n, dt, steps = 12, 0.5, (360 if case == "street" else 240)
     cls = np.array([k % len(CLASSES) for k in range(n)])

@@ -6,12 +6,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from tractive.errors import ParameterError
+from tractive.micro_kernel import safe_speed
 from tractive.spacing import (
     SpacingPolicy,
     comfort_distance,
     safe_distance,
     safe_distance_seed,
     stopping_distance,
+    worst_case_gap,
 )
 
 
@@ -126,3 +128,72 @@ def test_bad_input(kw, field):
     } | kw
     with pytest.raises(ParameterError, match=field):
         safe_distance(**args)
+
+
+def test_gentle_leader_closest_approach_while_both_brake():
+    """aF < aE at equal speeds, once TE <= v·(1/aF − 1/aE): the closest approach comes while
+    both brake, at t* = aE·TE/(aE − aF) (equal speeds), and the gap is the constant
+    aE·aF·TE²/(2(aE − aF)), independent of v — 3.0 m for TE 1 s, aE 3, aF 2 (issue 8)."""
+    te, ae, af = 1.0, 3.0, 2.0
+    v = np.array([10.0, 20.0, 40.0])
+    expect = ae * af * te**2 / (2.0 * (ae - af))
+    assert safe_distance(v, v, te, ae, af) == pytest.approx(np.full(3, expect), rel=1e-12)
+    assert expect == pytest.approx(3.0)
+    # below that speed (v < TE/(1/aF − 1/aE) = 6 m/s) the closest approach is at standstill:
+    # Eq. 2.6, e.g. 5 + 25/6 − 25/4 m at 5 m/s
+    v = np.array([2.0, 5.0])
+    assert safe_distance(v, v, te, ae, af) == pytest.approx(te * v + v**2 / 6 - v**2 / 4)
+
+
+def test_worst_case_gap_is_the_compiled_scalar_of_safe_distance():
+    """The scalar numba function the microsimulation calls gives safe_distance's values
+    (one implementation), also as plain Python (the kernel's pure-Python reference)."""
+    rng = np.random.default_rng(3)
+    v2, v1, te = rng.uniform(0, 40, 200), rng.uniform(0, 40, 200), rng.uniform(0, 2, 200)
+    ae = rng.uniform(0.5, 9, 200)
+    af = np.where(rng.random(200) < 0.2, np.inf, rng.uniform(0.5, 12, 200))
+    vec = safe_distance(v2, v1, te, ae, af)
+    for k in range(200):
+        args = (v2[k], v1[k], te[k], ae[k], af[k])
+        assert worst_case_gap(*args) == vec[k]
+        assert worst_case_gap.py_func(*args) == pytest.approx(vec[k], rel=1e-12, abs=1e-12)
+
+
+def _worst_leader(v_lead, af, dt):
+    """Leader braking at aF for one step from v_lead: (distance run, speed at the end)."""
+    if np.isinf(af):
+        return 0.0, 0.0
+    t = min(v_lead / af, dt)
+    return v_lead * t - 0.5 * af * t * t, v_lead - af * t
+
+
+@settings(max_examples=400, deadline=None)
+@given(
+    gap=st.floats(0, 200),
+    v=st.floats(0, 40),
+    v_lead=st.floats(0, 40),
+    te_extra=st.floats(0, 2),
+    ae=st.floats(1, 9),
+    af=st.one_of(st.floats(0.5, 12), st.just(np.inf)),
+    min_gap=st.floats(0, 2),
+    dt=st.sampled_from([0.1, 0.2, 0.5, 1.0]),
+)
+def test_kernel_safe_speed_inverts_the_spacing_law(gap, v, v_lead, te_extra, ae, af, min_gap, dt):
+    """micro_kernel.safe_speed is the inverse of the same law: with the leader at its worst
+    end-of-step state (braked at aF) and the follower at its mean speed, its v2 keeps
+    gap' = dS(v2, w, TE − dt) + min gap (spacing.safe_distance), and a 1e-6 faster v2 does not;
+    a negative answer (stop inside the step) only when not even v2 = 0 keeps the gap."""
+    te = dt + te_extra
+    b = te - dt + 0.5 * dt
+    vs = safe_speed(gap, v, v_lead, ae, af, b, dt, min_gap)
+    run, w = _worst_leader(v_lead, af, dt)
+
+    def room(v2):
+        gap_end = gap + run - 0.5 * (v + v2) * dt - min_gap
+        return gap_end - safe_distance(v2, w, te - dt, ae, af)
+
+    if vs < 0:
+        assert room(0.0) <= 1e-9
+        return
+    assert room(vs) >= -1e-9 * (1.0 + gap)
+    assert room(vs + 1e-6 * (1.0 + vs)) < 0.0

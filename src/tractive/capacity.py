@@ -200,7 +200,10 @@ def fixed_block_headway_distance(
     aspects: int = 3,
 ) -> Any:
     """Headway distance DH = LE + LT + (n − 1)·LB, m; for three aspects DH = LE + LT + 2·LB
-    (seed §2.5.5, Fig. 2.20): no train sees a yellow signal."""
+    (seed §2.5.5, Fig. 2.20): the smallest spacing at which every train finds its signal
+    clear (the n − 1 blocks behind it free) when it sees it, LE before it, so that no train
+    sees a restrictive aspect (the microsimulation's fixed-block law runs unimpeded from
+    exactly this spacing on)."""
     if not train_length > 0:
         raise ParameterError("train_length", f"must be > 0 m (got {train_length})")
     if not sighting_margin >= 0:
