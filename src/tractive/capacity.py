@@ -17,6 +17,7 @@ from scipy.optimize import minimize_scalar
 
 from tractive.errors import ParameterError
 from tractive.spacing import SpacingPolicy, safe_distance, stopping_distance
+from tractive.units import quantities
 
 ArrayLike = Any
 
@@ -45,6 +46,13 @@ class SpacingCapacity:
         return self.critical_speed * 3.6
 
 
+@quantities(
+    speed="m/s",
+    reaction_time="s",
+    emergency_deceleration="m/s**2",
+    failure_deceleration="m/s**2",
+    vehicle_length="m",
+)
 def min_spacing_flow(
     speed: ArrayLike,
     reaction_time: float,
@@ -65,6 +73,7 @@ def min_spacing_flow(
     return f if np.ndim(f) else float(f)
 
 
+@quantities(speed="m/s", vehicle_length="m")
 def policy_flow(speed: ArrayLike, policy: SpacingPolicy, vehicle_length: float) -> Any:
     """Flow at the gap a spacing policy keeps at equal speeds, f(v) = v/(gap(v, v) + L), veh/s."""
     v = np.asarray(speed, dtype=float)
@@ -72,6 +81,7 @@ def policy_flow(speed: ArrayLike, policy: SpacingPolicy, vehicle_length: float) 
     return f if np.ndim(f) else float(f)
 
 
+@quantities(emergency_deceleration="m/s**2", failure_deceleration="m/s**2", vehicle_length="m")
 def min_spacing_critical_speed(
     emergency_deceleration: float, failure_deceleration: float, vehicle_length: float
 ) -> float:
@@ -85,6 +95,13 @@ def min_spacing_critical_speed(
     return float(np.sqrt(2.0 * length * ae * af / (af - ae)))
 
 
+@quantities(
+    reaction_time="s",
+    emergency_deceleration="m/s**2",
+    failure_deceleration="m/s**2",
+    vehicle_length="m",
+    line_speed="m/s",
+)
 def min_spacing_capacity(
     reaction_time: float,
     emergency_deceleration: float,
@@ -139,6 +156,12 @@ def min_spacing_capacity(
     )
 
 
+@quantities(
+    reaction_time="s",
+    emergency_deceleration="m/s**2",
+    failure_deceleration="m/s**2",
+    vehicle_length="m",
+)
 def min_spacing_capacity_closed_form(
     reaction_time: float,
     emergency_deceleration: float,
@@ -154,6 +177,7 @@ def min_spacing_capacity_closed_form(
     return float(1.0 / (reaction_time + np.sqrt(term)))
 
 
+@quantities(line_speed="m/s")
 def numeric_capacity(
     flow_of_speed: Any, line_speed: float, speed_floor: float = 1e-3
 ) -> SpacingCapacity:
@@ -179,6 +203,7 @@ def numeric_capacity(
 
 
 # ---- rail: fixed block and moving block (seed §2.5.5) -----------------------------------------
+@quantities(line_speed="m/s", emergency_deceleration="m/s**2")
 def block_length(line_speed: ArrayLike, emergency_deceleration: float, aspects: int = 3) -> Any:
     """Block length LB, m. Three aspects (Fig. 2.20): LB(vmax) = vmax²/(2·aE) — one block is a
     full braking distance. With n aspects the braking distance is spread over n − 2 blocks:
@@ -186,12 +211,17 @@ def block_length(line_speed: ArrayLike, emergency_deceleration: float, aspects: 
     if int(aspects) != aspects or aspects < 3:
         raise ParameterError("aspects", f"must be an integer >= 3 (got {aspects})")
     if not emergency_deceleration > 0:
-        raise ParameterError("emergency_deceleration", "must be > 0 m/s²")
+        raise ParameterError(
+            "emergency_deceleration", f"must be > 0 m/s² (got {emergency_deceleration:g})"
+        )
     v = np.asarray(line_speed, dtype=float)
     out = v * v / (2.0 * emergency_deceleration * (aspects - 2))
     return out if out.ndim else float(out)
 
 
+@quantities(
+    line_speed="m/s", emergency_deceleration="m/s**2", train_length="m", sighting_margin="m"
+)
 def fixed_block_headway_distance(
     line_speed: ArrayLike,
     emergency_deceleration: float,
@@ -212,6 +242,9 @@ def fixed_block_headway_distance(
     return sighting_margin + train_length + (aspects - 1) * np.asarray(lb)
 
 
+@quantities(
+    line_speed="m/s", emergency_deceleration="m/s**2", train_length="m", sighting_margin="m"
+)
 def fixed_block_headway(
     line_speed: ArrayLike,
     emergency_deceleration: float,
@@ -222,7 +255,7 @@ def fixed_block_headway(
     """Minimum headway TH = DH/vmax, s (seed §2.5.5)."""
     v = np.asarray(line_speed, dtype=float)
     if np.any(~(v > 0)):
-        raise ParameterError("line_speed", "must be > 0 m/s")
+        raise ParameterError("line_speed", f"must be > 0 m/s (got {v[~(v > 0)].flat[0]:g})")
     th = (
         fixed_block_headway_distance(
             v, emergency_deceleration, train_length, sighting_margin, aspects
@@ -232,6 +265,9 @@ def fixed_block_headway(
     return th if np.ndim(th) else float(th)
 
 
+@quantities(
+    line_speed="m/s", emergency_deceleration="m/s**2", train_length="m", sighting_margin="m"
+)
 def fixed_block_capacity(
     line_speed: ArrayLike,
     emergency_deceleration: float,
@@ -247,6 +283,7 @@ def fixed_block_capacity(
     )
 
 
+@quantities(emergency_deceleration="m/s**2", train_length="m", sighting_margin="m")
 def fixed_block_optimum(
     emergency_deceleration: float,
     train_length: float,
@@ -267,6 +304,13 @@ def fixed_block_optimum(
     return SpacingCapacity(capacity=q, critical_speed=v, space_headway=v / q, at_line_speed=False)
 
 
+@quantities(
+    line_speed="m/s",
+    emergency_deceleration="m/s**2",
+    train_length="m",
+    system_delay="s",
+    safety_margin="m",
+)
 def moving_block_headway(
     line_speed: ArrayLike,
     emergency_deceleration: float,
@@ -279,12 +323,15 @@ def moving_block_headway(
     TH = (TE·v + v²/(2aE) + margin + LT)/v."""
     v = np.asarray(line_speed, dtype=float)
     if np.any(~(v > 0)):
-        raise ParameterError("line_speed", "must be > 0 m/s")
+        raise ParameterError("line_speed", f"must be > 0 m/s (got {v[~(v > 0)].flat[0]:g})")
     gap = stopping_distance(v, emergency_deceleration, system_delay) + safety_margin
     th = (gap + train_length) / v
     return th if np.ndim(th) else float(th)
 
 
+@quantities(
+    dwell_time="s", train_length="m", acceleration="m/s**2", separation="m", operating_margin="s"
+)
 def station_headway(
     dwell_time: float,
     train_length: float,
@@ -331,6 +378,16 @@ class RailCapacity:
         return self.capacity * 3600.0
 
 
+@quantities(
+    line_speed="m/s",
+    emergency_deceleration="m/s**2",
+    train_length="m",
+    sighting_margin="m",
+    system_delay="s",
+    safety_margin="m",
+    dwell_time="s",
+    acceleration="m/s**2",
+)
 def rail_line_capacity(
     line_speed: float,
     emergency_deceleration: float,
@@ -351,6 +408,18 @@ def rail_line_capacity(
     With ``dwell_time`` > 0 the station headway of :func:`station_headway` applies as well; the
     larger headway limits the line. ``train_capacity`` (passengers per train) gives pphpd.
     """
+    for name, value, unit in (
+        ("dwell_time", dwell_time, "s"),
+        ("system_delay", system_delay, "s"),
+        ("safety_margin", safety_margin, "m"),
+        ("train_capacity", train_capacity, ""),
+    ):
+        if not (value >= 0 and np.isfinite(value)):
+            raise ParameterError(
+                name, f"must be finite and >= 0 {unit}".rstrip() + f" (got {value})"
+            )
+    if not (acceleration > 0 and np.isfinite(acceleration)):
+        raise ParameterError("acceleration", f"must be > 0 m/s² (got {acceleration})")
     if signalling == "fixed-block":
         h_line = float(
             fixed_block_headway(

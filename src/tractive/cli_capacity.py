@@ -254,10 +254,10 @@ def rail_cmd(
     le = qty(sighting_margin, "m", "m", "sighting_margin")
     count(train_capacity, "train_capacity", 0, 100_000)
     delay = qty(system_delay, "s", "s", "system_delay")
-    safety = qty(margin, "m", "m", "margin")
-    dwell_s = qty(dwell, "s", "s", "dwell")
+    safety = qty(margin, "m", "m", "safety_margin")
+    dwell_s = qty(dwell, "s", "s", "dwell_time")
     acc = qty(acceleration, "m/s**2", "m/s**2", "acceleration")
-    count(aspects, "aspects", 2, 10)
+    count(aspects, "aspects", 3, 10)
     rc = rail_line_capacity(
         vmax,
         ae,

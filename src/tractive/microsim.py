@@ -21,13 +21,16 @@ from typing import Any, Literal
 
 import numpy as np
 import pandas as pd
+import pint
 
 from tractive import kernel as K
 from tractive import micro_kernel as M
 from tractive.energy import J_PER_KWH, EnergyLedger
 from tractive.errors import ParameterError
+from tractive.plausibility import control_findings, warn_all
 from tractive.route import Route
 from tractive.trip import DriverOptions, _tables, parameter_rows, simulate, vehicle_fields
+from tractive.units import parse_quantity
 from tractive.vehicle import Vehicle
 
 Law = Literal["driver", "timetable", "fixed-block", "cbtc", "trace"]
@@ -46,6 +49,20 @@ def _positive(name: str, value: float, allow_zero: bool = False) -> float:
         rng = ">= 0" if allow_zero else "> 0"
         raise ParameterError(name, f"must be finite and {rng} (got {value})")
     return float(value)
+
+
+_CLASS_UNITS = {
+    "reaction_time": "s",
+    "emergency_deceleration": "m/s**2",
+    "failure_deceleration": "m/s**2",
+    "comfort_time": "s",
+    "comfort_deceleration": "m/s**2",
+    "min_gap": "m",
+    "sighting_margin": "m",
+    "entry_speed": "m/s",
+}
+"""SI units of the :class:`VehicleClass` fields that are quantities (strings and pint
+Quantities are converted, numbers are SI)."""
 
 
 @dataclass(frozen=True)
@@ -85,6 +102,10 @@ class VehicleClass:
     automatic_brake: bool = False
 
     def __post_init__(self) -> None:
+        for name, unit in _CLASS_UNITS.items():  # quantities with units, as everywhere
+            value = getattr(self, name)
+            if isinstance(value, str | pint.Quantity):
+                object.__setattr__(self, name, parse_quantity(value, unit, name))
         if self.law not in LAW_CODES:
             raise ParameterError("law", f"must be one of {', '.join(LAW_CODES)} (got {self.law!r})")
         ae = self.aE
@@ -111,6 +132,7 @@ class VehicleClass:
             ts = [t for t, _ in self.trace]
             if any(b <= a for a, b in itertools.pairwise(ts)):
                 raise ParameterError("trace", "times must increase")
+        warn_all(control_findings(self.TE, self.aE), f"class {self.name!r}")
 
     @property
     def TE(self) -> float:

@@ -17,6 +17,7 @@ import numpy as np
 from numba import njit
 
 from tractive.errors import ParameterError
+from tractive.units import quantities
 
 ArrayLike = Any
 
@@ -38,6 +39,7 @@ def _check_nonneg(name: str, value: ArrayLike) -> np.ndarray:
     return a
 
 
+@quantities(speed="m/s", deceleration="m/s**2", delay="s")
 def stopping_distance(speed: ArrayLike, deceleration: ArrayLike, delay: ArrayLike = 0.0) -> Any:
     """Distance to stop from ``speed`` after ``delay`` s at constant ``deceleration``, m:
     delay·v + v²/(2a). ``deceleration = inf`` gives delay·v."""
@@ -48,6 +50,13 @@ def stopping_distance(speed: ArrayLike, deceleration: ArrayLike, delay: ArrayLik
     return np.asarray(delay, dtype=float) * v + brake
 
 
+@quantities(
+    v_follower="m/s",
+    v_leader="m/s",
+    reaction_time="s",
+    emergency_deceleration="m/s**2",
+    failure_deceleration="m/s**2",
+)
 def safe_distance_seed(
     v_follower: ArrayLike,
     v_leader: ArrayLike,
@@ -119,6 +128,13 @@ def _worst_case_gaps(
     return out
 
 
+@quantities(
+    v_follower="m/s",
+    v_leader="m/s",
+    reaction_time="s",
+    emergency_deceleration="m/s**2",
+    failure_deceleration="m/s**2",
+)
 def safe_distance(
     v_follower: ArrayLike,
     v_leader: ArrayLike,
@@ -151,6 +167,7 @@ def safe_distance(
     return best if best.ndim else float(best)
 
 
+@quantities(v_follower="m/s", v_leader="m/s", comfort_time="s", comfort_deceleration="m/s**2")
 def comfort_distance(
     v_follower: ArrayLike,
     v_leader: ArrayLike,

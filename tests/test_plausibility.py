@@ -1,0 +1,47 @@
+"""Plausibility warnings (issue "Trustworthy answers"): values far outside what real vehicles of
+their kind have warn; every built-in preset and scenario class is inside the ranges."""
+
+import warnings
+
+import pytest
+
+import tractive as tv
+from tractive import microsim as ms
+from tractive.errors import PlausibilityWarning
+from tractive.plausibility import ranges
+
+
+def test_presets_and_scenarios_are_plausible():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", PlausibilityWarning)
+        for name in tv.preset_names():
+            tv.Vehicle(**tv.preset(name).model_dump())
+        for name in ms.scenario_names():
+            ms.load_scenario(name)
+
+
+def test_unit_mistakes_warn_with_the_range():
+    """The issue's example: 85 (meant kW) and 130 (meant km/h) as SI numbers."""
+    with pytest.warns(PlausibilityWarning) as rec:
+        tv.Vehicle(name="my-car", empty_mass="1.3 t", max_power=85, line_speed=130)
+    msgs = [str(w.message) for w in rec]
+    lo, hi = ranges()["road"]["power_per_mass_w_per_kg"]
+    assert any("W/kg" in m and f"{lo:g}-{hi:g} W/kg" in m for m in msgs)
+    assert any("468 km/h" in m for m in msgs)  # 130 m/s · 3.6
+
+
+def test_each_kind_has_its_own_range():
+    """A 30 t vehicle is plausible as a tram but not as a bicycle."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", PlausibilityWarning)
+        tv.Vehicle(category="rail", empty_mass="30 t", max_power="400 kW", line_speed="70 km/h")
+    with pytest.warns(PlausibilityWarning, match="empty_mass"):
+        tv.Vehicle(category="bicycle", empty_mass="30 t", max_power="400 W", line_speed="20 km/h")
+
+
+def test_vehicle_class_warns_and_takes_units():
+    car = tv.preset("car")
+    c = ms.VehicleClass("car", car, reaction_time="800 ms", min_gap="2 m", entry_speed="36 km/h")
+    assert (c.TE, c.min_gap, c.entry_speed) == pytest.approx((0.8, 2.0, 10.0))
+    with pytest.warns(PlausibilityWarning, match="reaction_time"):
+        ms.VehicleClass("slow", car, reaction_time=10.0)
