@@ -660,7 +660,7 @@ def tractive_flow(case: FlowCase) -> np.ndarray:
     res = ms.run(sc)
     if res.collisions:
         raise RuntimeError(f"tractive flow case {case.name}: {res.collisions} collisions")
-    return res.detectors["flow_veh_h"].to_numpy()
+    return res.detectors["flow_veh_per_h"].to_numpy()
 
 
 def sumo_flow(s: Sumo, d: Path, case: FlowCase) -> np.ndarray:

@@ -204,7 +204,7 @@ def test_monte_carlo_zero_flow_never_overflows():
 def test_queue_report_seed_example():
     """The CLI's dict: inputs (flow also in veh/h), NB, λTR, P(n > NB), required buffer."""
     r = A.queue_report(LAM, TR, 60.0, 6.0, target_probability=0.001)
-    assert r["flow_veh_h"] == pytest.approx(600.0)
+    assert r["flow_veh_per_h"] == pytest.approx(600.0)
     assert r["mean_headway_s"] == pytest.approx(6.0)
     assert r["buffer_vehicles"] == 10
     assert r["mean_arrivals"] == pytest.approx(5.0)

@@ -131,7 +131,7 @@ def test_compare_modes_table():
         row.loc["metro-cbtc", "capacity_veh_per_h"]
         >= row.loc["metro-fixed-block", "capacity_veh_per_h"]
     )
-    assert (df["pphpd_full"] >= df["pphpd_occupancy"]).all()
+    assert (df["capacity_full_pax_per_h"] >= df["capacity_occupancy_pax_per_h"]).all()
     with pytest.raises(ParameterError, match="mode"):
         C.compare_modes(["zeppelin"])
 

@@ -134,3 +134,60 @@ def test_malformed_route_file(tmp_path):
     res = run("run", "--vehicle", "tram", "--route", str(rfile))
     assert res.exit_code == 2
     assert "stops[1].position: stop positions must increase" in res.stderr
+
+
+JSON_COMMANDS = [
+    ["demo"],
+    ["presets"],
+    ["vmax"],
+    ["forces"],
+    ["run", "--vehicle", "tram", "--route", "tram-line"],
+    ["cycle", "--allow-trace-miss"],
+    ["capacity", "spacing", "--failure", "inf", "--line-speed", "80"],
+    ["capacity", "greenshields", "--wave-speed", "20"],
+    ["capacity", "bike"],
+    ["capacity", "rail", "--dwell", "30"],
+    ["capacity", "signal"],
+    ["los", "--density", "15", "--speed", "12", "--free-speed", "50"],
+    ["los"],
+    ["queue", "--target", "0.001", "--monte-carlo", "1000"],
+    ["modes"],
+    ["arrivals"],
+    ["sim", "signalised-street"],
+]
+UNIT_TOKENS = (
+    "_s", "_m", "_km", "_kg", "_t", "_mps", "_kmh", "_mps2", "_j", "_kwh", "_w", "_kw", "_n",
+    "_per_s", "_per_h", "_per_km", "_per_pkm", "_percent", "_fraction", "_s2", "_veh", "_m2",
+)  # fmt: skip
+DIMENSIONLESS = {
+    "overflow_probability", "target_probability", "probability", "lower", "upper", "confidence",
+    "speed_ratio", "well_to_wheel", "well_to_tank", "tank_to_wheel", "transmission_efficiency",
+    "relative_balance_residual", "max_relative_balance_residual", "mean_arrivals",
+    "buffer_vehicles", "required_buffer_vehicles", "n", "lanes", "steps", "collisions", "count",
+    "vehicles", "vehicles_entered", "vehicles_exited", "occupancy", "infeasible_samples",
+    "trace_missed_samples", "stops", "aspects", "passengers", "speed_ratio_low",
+    "speed_ratio_high",
+}  # fmt: skip
+
+
+def _walk(obj, path=""):
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            yield k, v, f"{path}.{k}"
+            yield from _walk(v, f"{path}.{k}")
+    elif isinstance(obj, list):
+        for v in obj[:5]:
+            yield from _walk(v, path)
+
+
+@pytest.mark.parametrize("args", JSON_COMMANDS, ids=[" ".join(a) for a in JSON_COMMANDS])
+def test_json_keys_follow_one_rule(args):
+    """docs/units.md: keys are snake case `<quantity>_<unit>`; a float without a unit token is
+    a dimensionless quantity from the documented list."""
+    import re
+
+    data = as_json(*args)
+    for key, value, where in _walk(data):
+        assert re.fullmatch(r"[a-z][a-z0-9]*(_[a-z0-9]+)*", key), where
+        if isinstance(value, float) and not isinstance(value, bool):
+            assert key.endswith(UNIT_TOKENS) or key in DIMENSIONLESS, where

@@ -65,7 +65,7 @@ def test_capacity_greenshields_bike_rail_signal(tmp_path):
     assert m["capacity_trains_per_h"] > r["capacity_trains_per_h"]
     s = as_json("capacity", "signal", "--saturation", "1800/h", "--green", "30s", "--cycle", "90s")
     assert s["capacity_veh_per_h"] == pytest.approx(600)
-    assert {row["capacity_vphpd"] for row in s["seed_reference"]} >= {250, 450, 570, 830, 780}
+    assert {row["capacity_veh_per_h"] for row in s["seed_reference"]} >= {250, 450, 570, 830, 780}
 
 
 def test_los_and_queue():

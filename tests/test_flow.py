@@ -54,7 +54,7 @@ def test_urban_reference_capacities_are_the_seed_quotes_only():
     df = F.urban_reference_capacities()
     assert isinstance(df, pd.DataFrame)
     assert len(df) == 5
-    by = df.set_index("case")["capacity_vphpd"].to_dict()
+    by = df.set_index("case")["capacity_veh_per_h"].to_dict()
     assert by == {
         "unsignalized-left30": 250,
         "unsignalized-left05": 450,
@@ -216,7 +216,7 @@ def test_los_table_comes_from_the_data_file():
     """The LOS tables are the packaged TOML (HCM 2000 as quoted in Tab. 2.5 / 2.6)."""
     df = F.los_table()
     assert df["los"].tolist() == list("ABCDEF")
-    assert df["density_high_vpkm"].tolist()[:5] == pytest.approx([7, 11, 16, 22, 28])
+    assert df["density_high_veh_per_km"].tolist()[:5] == pytest.approx([7, 11, 16, 22, 28])
     assert df["speed_ratio_low"].tolist() == [0.9, 0.7, 0.5, 0.4, 0.33, 0.0]
     assert "Highway Capacity Manual 2000" in F.los_source()
 

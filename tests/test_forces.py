@@ -97,9 +97,9 @@ def test_effort_curve_caps_traction():
 def test_force_diagram_table():
     bus = preset("urban-bus")
     fd = F.force_diagram(bus, [0.0, 0.05, 0.10, 0.18])
-    assert set(fd.table["grade"]) == {0.0, 0.05, 0.10, 0.18}
-    eq = fd.equilibria.set_index("grade")
+    assert set(fd.table["grade_fraction"]) == {0.0, 0.05, 0.10, 0.18}
+    eq = fd.equilibria.set_index("grade_fraction")
     # steeper grade, lower equilibrium speed
     assert eq["equilibrium_speed_mps"].is_monotonic_decreasing
-    row = fd.table[fd.table["grade"] == 0.05]
+    row = fd.table[fd.table["grade_fraction"] == 0.05]
     assert np.allclose(row["total_resistance_n"], row["resistance_n"] + row["gravity_force_n"])

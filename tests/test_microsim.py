@@ -131,7 +131,7 @@ def test_platoon_flow_matches_min_spacing_flow(v_kmh):
     res = ms.run(sc)
     det = res.detectors
     steady = det[det["interval_start_s"] >= 1500.0 / v + 10.0]  # once the platoon has arrived
-    flows = steady["flow_veh_h"].to_numpy()
+    flows = steady["flow_veh_per_h"].to_numpy()
     assert flows.size >= 2
     expected = min_spacing_flow(v, 1.0, 3.0, 5.0, CAR.vehicle_length) * 3600
     assert res.collisions == 0
@@ -181,7 +181,7 @@ def test_platoon_flow_maximum_matches_q_and_vcrit():
             detectors=(2500.0,),
             interval=400.0,
         )
-        flows.append(ms.run(sc).detectors["flow_veh_h"].to_numpy()[-2])
+        flows.append(ms.run(sc).detectors["flow_veh_per_h"].to_numpy()[-2])
     k = int(np.argmax(flows))
     assert flows[k] == pytest.approx(cap.capacity_per_hour, rel=0.02)
     assert abs(grid[k] - cap.critical_speed) <= 0.5 * (grid[1] - grid[0]) + 1e-9
@@ -206,10 +206,10 @@ def test_ring_settles_at_the_equilibrium_of_eq_2_6():
     res = ms.run(sc)
     last = res.sections.iloc[-1]
     assert last["space_mean_speed_kmh"] / 3.6 == pytest.approx(v_eq, rel=0.02)
-    assert last["flow_veh_h"] == pytest.approx(
+    assert last["flow_veh_per_h"] == pytest.approx(
         min_spacing_flow(v_eq, 1.0, 3.0, 5.0, 4.5) * 3600, rel=0.02
     )
-    assert last["density_veh_km"] == pytest.approx(n / c * 1000, rel=1e-6)
+    assert last["density_veh_per_km"] == pytest.approx(n / c * 1000, rel=1e-6)
     assert res.collisions == 0
 
 
@@ -452,11 +452,11 @@ def test_detectors_obey_edie_and_count_every_vehicle():
     )
     res = ms.run(sc)
     sec = res.sections.iloc[0]
-    assert sec["flow_veh_h"] == pytest.approx(
-        sec["density_veh_km"] * sec["space_mean_speed_kmh"], rel=1e-9
+    assert sec["flow_veh_per_h"] == pytest.approx(
+        sec["density_veh_per_km"] * sec["space_mean_speed_kmh"], rel=1e-9
     )
     exited = res.vehicles["exit_time_s"].notna().sum()
-    assert res.detectors.groupby("detector")["count"].sum().min() >= exited
+    assert res.detectors.groupby("detector_position_m")["count"].sum().min() >= exited
     assert res.detectors["count"].sum() == 2 * 100
 
 

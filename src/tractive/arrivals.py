@@ -477,7 +477,7 @@ def queue_report(
     """Queue at a traffic light (seed §2.6, Fig. 2.23) as a flat dict of plain Python numbers.
 
     ``flow`` λ in veh/s (>= 0; the report gives veh/h too), ``red_time`` TR in s,
-    ``buffer_length`` LB and ``vehicle_length`` LV in m. Keys: ``flow_veh_h``,
+    ``buffer_length`` LB and ``vehicle_length`` LV in m. Keys: ``flow_veh_per_h``,
     ``arrival_rate_per_s``, ``mean_headway_s`` (inf for zero flow), ``red_time_s``,
     ``buffer_length_m``, ``vehicle_length_m``, ``buffer_vehicles`` (NB), ``mean_arrivals``
     (λTR), ``overflow_probability`` (P(n > NB)); with a target also ``target_probability``,
@@ -495,7 +495,7 @@ def queue_report(
     mu = float(_mean_count(lam, tr, "flow", "red_time"))
     p = float(overflow_probability(lam, tr, nb))
     report: dict[str, Any] = {
-        "flow_veh_h": lam * 3600.0,
+        "flow_veh_per_h": lam * 3600.0,
         "arrival_rate_per_s": lam,
         "mean_headway_s": 1.0 / lam if lam > 0 else math.inf,
         "red_time_s": tr,

@@ -536,8 +536,8 @@ def compare_modes(names: list[str] | None = None) -> pd.DataFrame:
                 "law": note,
                 "capacity_veh_per_h": cap * 3600.0,
                 "critical_speed_kmh": vcrit * 3.6,
-                "pphpd_full": cap * 3600.0 * full,
-                "pphpd_occupancy": cap * 3600.0 * max(veh.passengers, 1),
+                "capacity_full_pax_per_h": cap * 3600.0 * full,
+                "capacity_occupancy_pax_per_h": cap * 3600.0 * max(veh.passengers, 1),
                 "line_length_per_passenger_m": vcrit / cap / full,
                 "description": m.get("description", ""),
             }

@@ -319,7 +319,7 @@ def forces(
         table.add_column(escape(col), justify="right")
     for row in eq.itertuples():
         table.add_row(
-            fmt(row.grade * 100),
+            fmt(row.grade_fraction * 100),
             fmt(float(row.equilibrium_speed_kmh)),
             fmt(float(row.capped_speed_kmh)),
             "yes" if row.feasible else "no",

@@ -6,6 +6,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -106,6 +107,7 @@ def spacing_cmd(
         "reaction_time_s": te,
         "emergency_deceleration_mps2": ae,
         "failure_deceleration_mps2": af,
+        "brick_wall": math.isinf(af),
         "vehicle_length_m": lv,
         "line_speed_kmh": vl * 3.6 if vl else None,
         "capacity_veh_per_h": cap.capacity_per_hour,
@@ -339,7 +341,7 @@ def signal_cmd(
     count(lanes, "lanes", 1, 20)
     cap = float(signal_capacity(s, g, c, lanes)) * 3600
     ref = urban_reference_capacities()
-    refs = ref[["description", "capacity_vphpd"]].to_dict(orient="records")
+    refs = ref[["description", "capacity_veh_per_h"]].to_dict(orient="records")
     result = {
         "saturation_flow_veh_per_h": s * 3600,
         "effective_green_s": g,
@@ -453,7 +455,7 @@ def queue_cmd(
     count(monte_carlo, "monte_carlo", 0, MAX_MC)
     rep = queue_report(lam, tr, lb, lv, p_target)
     rows: list[tuple[str, Any, str]] = [
-        ("arrival flow", rep["flow_veh_h"], "veh/h"),
+        ("arrival flow", rep["flow_veh_per_h"], "veh/h"),
         ("mean arrivals in red λ·TR", rep["mean_arrivals"], "veh"),
         ("buffer NB = ⌊LB/LV⌋", rep["buffer_vehicles"], "veh"),
         ("P(n > NB)", rep["overflow_probability"], ""),
@@ -514,8 +516,8 @@ def modes_cmd(
             "law": r["law"],
             "veh/h": r["capacity_veh_per_h"],
             "v_crit [km/h]": r["critical_speed_kmh"],
-            "pphpd (full)": r["pphpd_full"],
-            "pphpd (occupancy)": r["pphpd_occupancy"],
+            "pphpd (full)": r["capacity_full_pax_per_h"],
+            "pphpd (occupancy)": r["capacity_occupancy_pax_per_h"],
             "m of line per pax": r["line_length_per_passenger_m"],
         }
         for r in records

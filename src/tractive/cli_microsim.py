@@ -99,10 +99,10 @@ def sim_cmd(
         .reset_index()
     )
     detectors = (
-        res.detectors.groupby("detector")
+        res.detectors.groupby("detector_position_m")
         .agg(
             vehicles=("count", "sum"),
-            mean_flow_veh_h=("flow_veh_h", "mean"),
+            mean_flow_veh_per_h=("flow_veh_per_h", "mean"),
             mean_speed_kmh=("time_mean_speed_kmh", "mean"),
         )
         .reset_index()
@@ -141,7 +141,11 @@ def sim_cmd(
             )
         )
     if len(res.queues):
-        q = res.queues.groupby("light")["max_queue_veh"].agg(["mean", "max"]).reset_index()
+        q = (
+            res.queues.groupby("light_position_m")["max_queue_veh"]
+            .agg(["mean", "max"])
+            .reset_index()
+        )
         console.print(frame_table("Queues at lights [veh]", q.to_dict(orient="records")))
     for w in written:
         console.print(f"wrote {w}")

@@ -462,7 +462,7 @@ def speed_ratio_range(los: str) -> tuple[float, float]:
 def los_table() -> pd.DataFrame:
     """Both LOS tables in one frame, reporting units (veh/km; speed ratios as shares of VF).
 
-    Columns: ``los``, ``description``, ``density_low_vpkm``, ``density_high_vpkm``,
+    Columns: ``los``, ``description``, ``density_low_veh_per_km``, ``density_high_veh_per_km``,
     ``speed_ratio_low``, ``speed_ratio_high``, ``source``.
     """
     rows = []
@@ -473,8 +473,8 @@ def los_table() -> pd.DataFrame:
             {
                 "los": k,
                 "description": _los()["descriptions"][k],
-                "density_low_vpkm": float(per_km(d_lo)),
-                "density_high_vpkm": float(per_km(d_hi)),
+                "density_low_veh_per_km": float(per_km(d_lo)),
+                "density_high_veh_per_km": float(per_km(d_hi)),
                 "speed_ratio_low": r_lo,
                 "speed_ratio_high": r_hi,
                 "source": los_source(),
@@ -521,7 +521,7 @@ def urban_reference_capacities() -> pd.DataFrame:
     every 166 m, 780 vphpd per lane). Empty cells (NaN) mean "not stated in the seed".
 
     Columns: ``case``, ``control``, ``description``, ``left_turn_share``, ``opposing_flow``,
-    ``street_class``, ``los``, ``average_speed_kmh``, ``signal_spacing_m``, ``capacity_vphpd``
+    ``street_class``, ``los``, ``average_speed_kmh``, ``signal_spacing_m``, ``capacity_veh_per_h``
     (veh/h per direction or per lane, see ``basis``), ``basis``, ``seed_reference``, ``source``.
     """
     with resources.as_file(_urban_file()) as path:

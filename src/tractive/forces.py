@@ -234,7 +234,7 @@ def force_diagram(
                 {
                     "speed_mps": v,
                     "speed_kmh": v * 3.6,
-                    "grade": gr,
+                    "grade_fraction": gr,
                     "traction_force_n": ft,
                     "resistance_n": fr,
                     "gravity_force_n": fgv,
@@ -245,7 +245,7 @@ def force_diagram(
     veq = equilibrium_speed(vehicle, g, on_infeasible="zero")
     eq = pd.DataFrame(
         {
-            "grade": g,
+            "grade_fraction": g,
             "equilibrium_speed_mps": veq,
             "equilibrium_speed_kmh": veq * 3.6,
             "feasible": veq > 0,

@@ -426,8 +426,10 @@ class SimResult:
             "vehicle_updates_per_s": self.extra.get("updates", 0) / max(self.wall_time, 1e-12),
         }
         if len(self.detectors):
-            g = self.detectors.groupby("detector")["flow_veh_h"].mean()
-            out["mean_flow_veh_h"] = {f"{k:g} m": float(x) for k, x in g.items()}
+            g = self.detectors.groupby("detector_position_m")["flow_veh_per_h"].mean()
+            out["detector_flows"] = [
+                {"position_m": float(k), "mean_flow_veh_per_h": float(x)} for k, x in g.items()
+            ]
         return out
 
     def write(self, directory: str, trajectory_format: str = "parquet") -> list[str]:
@@ -718,10 +720,10 @@ def _result(
             rows.append(
                 pd.DataFrame(
                     {
-                        "detector": det_pos[d],
+                        "detector_position_m": det_pos[d],
                         "interval_start_s": starts,
                         "count": cnt.astype(int),
-                        "flow_veh_h": cnt / interval * 3600.0,
+                        "flow_veh_per_h": cnt / interval * 3600.0,
                         "time_mean_speed_kmh": np.where(cnt > 0, det_speed[d] / cnt * 3.6, np.nan),
                         "occupancy": det_occ[d] / interval,
                     }
@@ -732,10 +734,10 @@ def _result(
         if rows
         else pd.DataFrame(
             columns=[
-                "detector",
+                "detector_position_m",
                 "interval_start_s",
                 "count",
-                "flow_veh_h",
+                "flow_veh_per_h",
                 "time_mean_speed_kmh",
                 "occupancy",
             ]
@@ -752,8 +754,8 @@ def _result(
                         "section_start_m": a,
                         "section_end_m": b,
                         "interval_start_s": starts,
-                        "density_veh_km": sec_tts[q] / area * 1000.0,
-                        "flow_veh_h": sec_ttd[q] / area * 3600.0,
+                        "density_veh_per_km": sec_tts[q] / area * 1000.0,
+                        "flow_veh_per_h": sec_ttd[q] / area * 3600.0,
                         "space_mean_speed_kmh": np.where(
                             sec_tts[q] > 0, sec_ttd[q] / sec_tts[q] * 3.6, np.nan
                         ),
@@ -768,8 +770,8 @@ def _result(
                 "section_start_m",
                 "section_end_m",
                 "interval_start_s",
-                "density_veh_km",
-                "flow_veh_h",
+                "density_veh_per_km",
+                "flow_veh_per_h",
                 "space_mean_speed_kmh",
             ]
         )
@@ -777,7 +779,7 @@ def _result(
     qrows = [
         pd.DataFrame(
             {
-                "light": sc.lights[k].position,
+                "light_position_m": sc.lights[k].position,
                 "interval_start_s": starts,
                 "max_queue_veh": queue_max[k].astype(int),
             }
@@ -787,7 +789,7 @@ def _result(
     queues = (
         pd.concat(qrows, ignore_index=True)
         if qrows
-        else pd.DataFrame(columns=["light", "interval_start_s", "max_queue_veh"])
+        else pd.DataFrame(columns=["light_position_m", "interval_start_s", "max_queue_veh"])
     )
     trajectories = None
     if sc.trajectories:

@@ -236,15 +236,28 @@ def plot_modes(table: pd.DataFrame, path: str | None = None) -> Any:
     ax1.set_xlabel("capacity [veh/h]")
     ax1.set_yticks(y, table["mode"])
     ax1.invert_yaxis()
-    ax2.barh(y - 0.2, table["pphpd_full"], height=0.4, color="tab:orange", label="full vehicles")
     ax2.barh(
-        y + 0.2, table["pphpd_occupancy"], height=0.4, color="tab:green", label="average occupancy"
+        y - 0.2,
+        table["capacity_full_pax_per_h"],
+        height=0.4,
+        color="tab:orange",
+        label="full vehicles",
+    )
+    ax2.barh(
+        y + 0.2,
+        table["capacity_occupancy_pax_per_h"],
+        height=0.4,
+        color="tab:green",
+        label="average occupancy",
     )
     ax2.set_xscale("log")
     ax2.set_xlabel("capacity [passengers/h per direction]")
     ax2.legend(fontsize=8, loc="lower right")
     # log scale: bar lengths are not proportional to the values, so each bar carries its value
-    for ax, cols in ((ax1, ["capacity_veh_per_h"]), (ax2, ["pphpd_full", "pphpd_occupancy"])):
+    for ax, cols in (
+        (ax1, ["capacity_veh_per_h"]),
+        (ax2, ["capacity_full_pax_per_h", "capacity_occupancy_pax_per_h"]),
+    ):
         for bars in ax.containers:
             ax.bar_label(bars, fmt="{:,.0f}", fontsize=7, padding=2)
         values = table[cols].to_numpy(dtype=float)

@@ -165,15 +165,15 @@ def plot_detectors(result: SimResult, path: str | None = None) -> Any:
     iv = result.scenario.interval
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
     styles = ("-", "--", ":", "-.")  # equal series of two detectors stay visible
-    for k, (pos, g) in enumerate(det.groupby("detector")):
+    for k, (pos, g) in enumerate(det.groupby("detector_position_m")):
         start = g["interval_start_s"].to_numpy()
         kw = {"label": f"detector at {format_distance(float(pos))}", "ls": styles[k % 4]}
         edges = np.append(start, start[-1] + iv)
         if np.allclose(np.diff(edges), iv):
-            ax1.stairs(g["flow_veh_h"].to_numpy(), edges, baseline=None, lw=1.6, **kw)
+            ax1.stairs(g["flow_veh_per_h"].to_numpy(), edges, baseline=None, lw=1.6, **kw)
             ax2.stairs(g["time_mean_speed_kmh"].to_numpy(), edges, baseline=None, lw=1.6, **kw)
         else:  # intervals with gaps: one marker per interval centre
-            ax1.plot(start + 0.5 * iv, g["flow_veh_h"], marker="o", ms=3, **kw)
+            ax1.plot(start + 0.5 * iv, g["flow_veh_per_h"], marker="o", ms=3, **kw)
             ax2.plot(start + 0.5 * iv, g["time_mean_speed_kmh"], marker="o", ms=3, **kw)
     title = f"Point detectors: {result.scenario.name} (interval {iv:g} s)"
     if len(det):

@@ -143,12 +143,12 @@ def plot_force_diagram(diagram: ForceDiagram, path: str | None = None) -> Any:
     """FT(v) and FR(v) + Fgrav for several grades with the equilibrium speeds (seed Fig. 2.3)."""
     tab = diagram.table
     fig, ax = plt.subplots(figsize=(9, 5.5))
-    first = tab[tab["grade"] == tab["grade"].iloc[0]]
+    first = tab[tab["grade_fraction"] == tab["grade_fraction"].iloc[0]]
     ax.plot(
         first["speed_kmh"], first["traction_force_n"] / 1000, color="k", lw=2, label="traction FT"
     )
-    colors = plt.cm.viridis(np.linspace(0, 0.85, tab["grade"].nunique()))
-    for (grade, grp), c in zip(tab.groupby("grade", sort=True), colors, strict=True):
+    colors = plt.cm.viridis(np.linspace(0, 0.85, tab["grade_fraction"].nunique()))
+    for (grade, grp), c in zip(tab.groupby("grade_fraction", sort=True), colors, strict=True):
         ax.plot(
             grp["speed_kmh"],
             grp["total_resistance_n"] / 1000,
@@ -160,7 +160,7 @@ def plot_force_diagram(diagram: ForceDiagram, path: str | None = None) -> Any:
     vtop = float(tab["speed_kmh"].max())
     for row in eq.itertuples():
         v = float(row.equilibrium_speed_kmh)
-        label = f"{row.grade * 100:g} %"
+        label = f"{row.grade_fraction * 100:g} %"
         if not row.feasible:
             ax.plot([], [], " ", label=f"{label}: cannot climb")
             continue
