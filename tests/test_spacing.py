@@ -164,7 +164,7 @@ def _worst_leader(v_lead, af, dt):
     if np.isinf(af):
         return 0.0, 0.0
     t = min(v_lead / af, dt)
-    return v_lead * t - 0.5 * af * t * t, v_lead - af * t
+    return v_lead * t - 0.5 * af * t * t, max(v_lead - af * t, 0.0)  # (no -1e-16 at rest)
 
 
 @settings(max_examples=400, deadline=None)
