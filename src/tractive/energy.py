@@ -102,25 +102,34 @@ class EnergyLedger:
         from tractive import kernel as K
 
         led = np.asarray(ledger, dtype=float)
-        dv2 = np.asarray(end_speed, dtype=float) ** 2 - np.asarray(start_speed, dtype=float) ** 2
-        mt = np.asarray(total_mass, dtype=float)
-        me = np.asarray(equivalent_mass, dtype=float)
+        pick: Any
+        if led.ndim == 1:  # one trip: plain floats (0-d arrays cost more than the kernel)
+            pick = led.tolist().__getitem__
+            dv2: Any = float(end_speed) ** 2 - float(start_speed) ** 2
+            mt: Any = float(total_mass)
+            me: Any = float(equivalent_mass)
+        else:
 
-        def out(x: Any) -> Any:
-            return float(x) if np.ndim(x) == 0 else x
+            def pick(k: int) -> Any:
+                return led[..., k]
 
+            dv2 = (
+                np.asarray(end_speed, dtype=float) ** 2 - np.asarray(start_speed, dtype=float) ** 2
+            )
+            mt = np.asarray(total_mass, dtype=float)
+            me = np.asarray(equivalent_mass, dtype=float)
         return cls(
-            motor_energy=out(led[..., K.L_MOTOR]),
-            traction_energy=out(led[..., K.L_TRACTION]),
-            rolling_energy=out(led[..., K.L_ROLL]),
-            air_energy=out(led[..., K.L_AIR]),
-            brake_energy=out(led[..., K.L_BRAKE]),
-            electric_brake_energy=out(led[..., K.L_EBRAKE]),
-            regenerated_energy=out(led[..., K.L_REGEN]),
-            translational_kinetic_energy=out(0.5 * mt * dv2),
-            rotational_kinetic_energy=out(0.5 * (me - mt) * dv2),
-            potential_energy=out(led[..., K.L_GRAV]),
-            auxiliary_energy=out(led[..., K.L_AUX]),
+            motor_energy=pick(K.L_MOTOR),
+            traction_energy=pick(K.L_TRACTION),
+            rolling_energy=pick(K.L_ROLL),
+            air_energy=pick(K.L_AIR),
+            brake_energy=pick(K.L_BRAKE),
+            electric_brake_energy=pick(K.L_EBRAKE),
+            regenerated_energy=pick(K.L_REGEN),
+            translational_kinetic_energy=0.5 * mt * dv2,
+            rotational_kinetic_energy=0.5 * (me - mt) * dv2,
+            potential_energy=pick(K.L_GRAV),
+            auxiliary_energy=pick(K.L_AUX),
         )
 
     @property

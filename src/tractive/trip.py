@@ -119,8 +119,9 @@ def _check_dt(dt: float) -> float:
 def parameter_rows(fields: Mapping[str, Any], options: DriverOptions, n: int) -> np.ndarray:
     """Kernel parameter rows (n, NPARAM) from vehicle fields (scalars or length-n arrays)."""
 
-    def col(name: str) -> np.ndarray:
-        return np.broadcast_to(np.asarray(fields[name], dtype=float), (n,))
+    def col(name: str) -> Any:  # a scalar or a length-n array (broadcast on assignment)
+        value = fields[name]
+        return float(value) if np.ndim(value) == 0 else np.asarray(value, dtype=float)
 
     mtot = total_mass_of(
         col("empty_mass"), col("passengers"), col("passenger_mass"), col("cargo_mass")
