@@ -1,5 +1,6 @@
 """Unit parsing at the edges (pint)."""
 
+import numpy as np
 import pytest
 
 from tractive.errors import ParameterError
@@ -46,3 +47,64 @@ def test_parse_list_and_format():
     with pytest.raises(ParameterError, match="grades"):
         parse_list(" , ", "dimensionless", "grades")
     assert format_quantity(13.888889, "m/s", "km/h") == "50 km/h"
+
+
+# ---- the units policy of the Python API (docs/units.md) ------------------------------------------
+QUANTITY_PARAMS = {
+    "speed", "line_speed", "free_speed", "v_follower", "v_leader", "reaction_time", "dt",
+    "emergency_deceleration", "failure_deceleration", "vehicle_length", "flow", "density",
+    "jam_density", "arrival_rate", "duration", "red_time", "buffer_length", "train_length",
+    "dwell_time", "grade", "max_power", "total_mass", "frontal_area", "time_headway", "gap",
+}  # fmt: skip
+
+
+def test_every_public_function_with_a_quantity_takes_units():
+    """One helper for all: each public function of the physics and traffic modules that has a
+    parameter named like a quantity is declared with @quantities for it."""
+    import inspect
+
+    from tractive import arrivals, capacity, flow, forces, spacing, trip
+
+    missing = []
+    for mod in (arrivals, capacity, flow, forces, spacing, trip):
+        for name, fn in vars(mod).items():
+            if name.startswith("_") or not inspect.isfunction(fn):
+                continue
+            if fn.__module__ != mod.__name__ or name in ("parameter_rows",):
+                continue
+            params = set(inspect.signature(fn).parameters) & QUANTITY_PARAMS
+            declared = set(getattr(fn, "__tractive_units__", {}))
+            if params - declared:
+                missing.append(f"{mod.__name__}.{name}: {sorted(params - declared)}")
+    assert not missing, missing
+
+
+def test_api_strings_and_pint_quantities_equal_si():
+    import tractive as tv
+    from tractive import arrivals, capacity, flow, microsim, spacing
+    from tractive.units import registry
+
+    q = registry().Quantity
+    assert flow.greenshields_capacity("90 km/h", "100/km").capacity == pytest.approx(
+        flow.greenshields_capacity(25.0, 0.1).capacity
+    )
+    assert flow.greenshields_capacity(q(90, "km/h"), q(100, "1/km")).capacity == pytest.approx(
+        25.0 * 0.1 / 4
+    )
+    assert arrivals.overflow_probability("600 veh/h", "30 s", 10) == pytest.approx(
+        arrivals.overflow_probability(600 / 3600, 30.0, 10)
+    )
+    assert spacing.safe_distance("72 km/h", q(20, "m/s"), "1 s", "3 m/s^2", 2.0) == pytest.approx(
+        spacing.safe_distance(20.0, 20.0, 1.0, 3.0, 2.0)
+    )
+    assert capacity.rail_line_capacity("80 km/h", 1.4, "120 m", dwell_time="0.5 min").headway == (
+        pytest.approx(capacity.rail_line_capacity(80 / 3.6, 1.4, 120.0, dwell_time=30.0).headway)
+    )
+    arr = flow.flow_from_density(q(np.array([10.0, 20.0]), "1/km"), "36 km/h")
+    assert np.allclose(arr, [0.1, 0.2])
+    assert tv.Route.simple("3 km", speed_limit="54 km/h").speed_limits[0] == pytest.approx(15.0)
+    light = microsim.TrafficLight("1.2 km", "0.5 min", q(40, "s"))
+    assert (light.position, light.red, light.green) == (1200.0, 30.0, 40.0)
+    a = tv.simulate("tram", "tram-line", dt="100 ms").summary()["running_time_s"]
+    b = tv.simulate("tram", "tram-line", dt=0.1).summary()["running_time_s"]
+    assert a == b

@@ -409,6 +409,11 @@ def _wilson(successes: int, trials: int, confidence: float) -> tuple[float, floa
 
 
 @quantities(arrival_rate="1/s", red_time="s")
+MAX_CYCLES = 1_000_000_000
+"""Most red periods of one Monte Carlo estimate (about 5 minutes on a 2-core machine; a
+probability of 1e-7 is then known within about 10 %)."""
+
+
 def overflow_monte_carlo(
     arrival_rate: float,
     red_time: float,
@@ -432,6 +437,8 @@ def overflow_monte_carlo(
     nb = int(_scalar(_count(buffer_vehicles, "buffer_vehicles").astype(float), "buffer_vehicles"))
     if isinstance(cycles, bool) or not isinstance(cycles, int | np.integer) or cycles < 1:
         raise ParameterError("cycles", f"must be an integer >= 1, got {cycles!r}")
+    if cycles > MAX_CYCLES:
+        raise ParameterError("cycles", f"must be <= {MAX_CYCLES:,} (got {cycles:,})")
     conf = _floats(confidence, "confidence")
     if conf.ndim != 0 or not 0.0 < float(conf) < 1.0:
         raise ParameterError("confidence", f"must be in (0, 1) exclusive, got {confidence!r}")

@@ -21,7 +21,6 @@ from typing import Any, Literal
 
 import numpy as np
 import pandas as pd
-import pint
 
 from tractive import kernel as K
 from tractive import micro_kernel as M
@@ -30,7 +29,7 @@ from tractive.errors import ParameterError
 from tractive.plausibility import control_findings, warn_all
 from tractive.route import Route
 from tractive.trip import DriverOptions, _tables, parameter_rows, simulate, vehicle_fields
-from tractive.units import parse_quantity
+from tractive.units import convert_fields
 from tractive.vehicle import Vehicle
 
 Law = Literal["driver", "timetable", "fixed-block", "cbtc", "trace"]
@@ -62,7 +61,23 @@ _CLASS_UNITS = {
     "entry_speed": "m/s",
 }
 """SI units of the :class:`VehicleClass` fields that are quantities (strings and pint
-Quantities are converted, numbers are SI)."""
+Quantities are converted, numbers are SI); likewise for the other descriptions below."""
+_DEMAND_UNITS = {
+    "flow": "1/s",
+    "start": "s",
+    "headway": "s",
+    "departures": "s",
+    "initial_speed": "m/s",
+    "initial_gap": "m",
+}
+_LIGHT_UNITS = {"position": "m", "red": "s", "green": "s", "offset": "s"}
+_SCENARIO_UNITS = {
+    "duration": "s",
+    "dt": "s",
+    "detectors": "m",
+    "interval": "s",
+    "block_length": "m",
+}
 
 
 @dataclass(frozen=True)
@@ -102,10 +117,7 @@ class VehicleClass:
     automatic_brake: bool = False
 
     def __post_init__(self) -> None:
-        for name, unit in _CLASS_UNITS.items():  # quantities with units, as everywhere
-            value = getattr(self, name)
-            if isinstance(value, str | pint.Quantity):
-                object.__setattr__(self, name, parse_quantity(value, unit, name))
+        convert_fields(self, _CLASS_UNITS)  # quantities with units, as everywhere
         if self.law not in LAW_CODES:
             raise ParameterError("law", f"must be one of {', '.join(LAW_CODES)} (got {self.law!r})")
         ae = self.aE
@@ -200,6 +212,7 @@ class Demand:
     class_sequence: tuple[int, ...] = ()
 
     def __post_init__(self) -> None:
+        convert_fields(self, _DEMAND_UNITS)
         if any(c < 0 for c in self.class_sequence):
             raise ParameterError("demand.class_sequence", "class indices must be >= 0")
         if self.kind not in ("platoon", "flow", "max", "timetable"):
@@ -231,6 +244,7 @@ class TrafficLight:
     offset: float = 0.0
 
     def __post_init__(self) -> None:
+        convert_fields(self, _LIGHT_UNITS)
         _positive("lights.position", self.position, allow_zero=True)
         _positive("lights.red", self.red)
         _positive("lights.green", self.green)
@@ -260,6 +274,7 @@ class Scenario:
     name: str = "scenario"
 
     def __post_init__(self) -> None:
+        convert_fields(self, _SCENARIO_UNITS)
         if not self.classes:
             raise ParameterError("classes", "a scenario needs at least one vehicle class")
         names = [c.name for c in self.classes]

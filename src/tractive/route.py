@@ -27,7 +27,7 @@ import pydantic
 from tractive._files import exists, parse_toml, read_text, read_toml, where_at
 from tractive._model import FileTable, format_loc, parse_loc, quantity, validate
 from tractive.errors import ParameterError, UnknownPresetError, did_you_mean
-from tractive.units import parse_quantity
+from tractive.units import parse_quantity, quantities
 
 MAX_GRADE = 0.5
 """Largest |grade| accepted everywhere (tan α = 0.5, i.e. 50 %, 26.6°): routes (TOML, CSV,
@@ -185,6 +185,7 @@ class Route:
 
     # ---- constructors ---------------------------------------------------------------------
     @classmethod
+    @quantities(length="m", grade="dimensionless", speed_limit="m/s", dwell="s")
     def simple(
         cls,
         length: float,

@@ -22,6 +22,7 @@ from tractive.energy import DEFAULT_CHAIN, J_PER_KWH, EnergyChain, EnergyLedger,
 from tractive.errors import InfeasibleError, ParameterError
 from tractive.forces import gravity_force
 from tractive.route import Route, load_route
+from tractive.units import quantities
 from tractive.vehicle import (
     Vehicle,
     equivalent_mass_of,
@@ -485,6 +486,7 @@ def _options(options: DriverOptions | None, **kw: Any) -> DriverOptions:
     return DriverOptions(**{k: v for k, v in kw.items() if v is not None})
 
 
+@quantities(dt="s", coast_distance="m", initial_speed="m/s", max_time="s")
 def simulate(
     vehicle: Vehicle | str,
     route: Route | str,
@@ -581,6 +583,7 @@ def simulate(
     return trip
 
 
+@quantities(dt="s")
 def follow_cycle(
     vehicle: Vehicle | str,
     cycle: DriveCycle | str,
@@ -771,6 +774,7 @@ def _route_arrays(rt: Route) -> tuple[np.ndarray, ...]:
     )
 
 
+@quantities(dt="s", initial_speed="m/s")
 def simulate_many(
     vehicles: Vehicle | str | Sequence[Vehicle | str],
     route: Route | str,
@@ -817,6 +821,7 @@ def simulate_many(
     return _batch_frame(P, ST, LED, vs, fields, n, label, "route", rt.length)
 
 
+@quantities(dt="s")
 def follow_cycle_many(
     vehicles: Vehicle | str | Sequence[Vehicle | str],
     cycle: DriveCycle | str,
@@ -853,6 +858,7 @@ def follow_cycle_many(
     return _batch_frame(P, ST, LED, vs, fields, n, label, "cycle", cyc.distance)
 
 
+@quantities(dt="s")
 def estimate_steps(vehicle: Vehicle | str, route: Route | str, dt: float) -> float:
     """Number of time steps a trip of ``vehicle`` on ``route`` takes at step ``dt`` (s),
     estimated before the run from the route's length at half the lowest speed limit plus the

@@ -183,6 +183,20 @@ def to_si(value: Any, unit: str, field: str) -> Any:
     return value
 
 
+def convert_fields(obj: Any, units: dict[str, str]) -> None:
+    """Convert the quantity fields of a frozen dataclass in place (from ``__post_init__``):
+    strings and pint Quantities (also inside tuples) become SI floats; numbers stay."""
+    for name, unit in units.items():
+        value = getattr(obj, name)
+        if isinstance(value, tuple | list) and any(map(_needs_parsing, value)):
+            new: Any = tuple(parse_quantity(v, unit, name) for v in value)
+        elif isinstance(value, str | pint.Quantity):
+            new = parse_quantity(value, unit, name)
+        else:
+            continue
+        object.__setattr__(obj, name, new)
+
+
 def _needs_parsing(value: Any) -> bool:
     if isinstance(value, str | pint.Quantity):
         return True
