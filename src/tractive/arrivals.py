@@ -408,12 +408,12 @@ def _wilson(successes: int, trials: int, confidence: float) -> tuple[float, floa
     return p, max(0.0, centre - half), min(1.0, centre + half)
 
 
-@quantities(arrival_rate="1/s", red_time="s")
 MAX_CYCLES = 1_000_000_000
 """Most red periods of one Monte Carlo estimate (about 5 minutes on a 2-core machine; a
 probability of 1e-7 is then known within about 10 %)."""
 
 
+@quantities(arrival_rate="1/s", red_time="s")
 def overflow_monte_carlo(
     arrival_rate: float,
     red_time: float,
