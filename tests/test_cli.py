@@ -191,3 +191,20 @@ def test_json_keys_follow_one_rule(args):
         assert re.fullmatch(r"[a-z][a-z0-9]*(_[a-z0-9]+)*", key), where
         if isinstance(value, float) and not isinstance(value, bool):
             assert key.endswith(UNIT_TOKENS) or key in DIMENSIONLESS, where
+
+
+@pytest.mark.parametrize(
+    ("args", "unit"),
+    [
+        (["capacity", "signal"], "[veh/h]"),
+        (["los"], "[veh/km]"),
+        (["capacity", "rail"], "[km/h]"),
+        (["run"], "[s]"),
+        (["vmax"], "[%]"),
+        (["queue"], "[m]"),
+    ],
+)
+def test_help_names_the_units(args, unit):
+    """The unit a bare number is read in is printed in --help (docs/units.md)."""
+    res = run(*args, "--help")
+    assert res.exit_code == 0 and unit in res.stdout

@@ -60,7 +60,7 @@ def test_capacity_greenshields_bike_rail_signal(tmp_path):
         "--plot",
         str(tmp_path / "r.png"),
     )
-    assert r["limited_by"] == "station" and r["passengers_per_h"] > 0
+    assert r["limited_by"] == "station" and r["capacity_pax_per_h"] > 0
     m = as_json("capacity", "rail", "--signalling", "moving-block")
     assert m["capacity_trains_per_h"] > r["capacity_trains_per_h"]
     s = as_json("capacity", "signal", "--saturation", "1800/h", "--green", "30s", "--cycle", "90s")

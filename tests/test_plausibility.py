@@ -45,3 +45,12 @@ def test_vehicle_class_warns_and_takes_units():
     assert (c.TE, c.min_gap, c.entry_speed) == pytest.approx((0.8, 2.0, 10.0))
     with pytest.warns(PlausibilityWarning, match="reaction_time"):
         ms.VehicleClass("slow", car, reaction_time=10.0)
+
+
+def test_demand_flow_in_veh_per_s_by_mistake_warns():
+    """``flow = 900`` in a scenario is 900 veh/s (SI), far above any lane: a warning."""
+    with pytest.warns(PlausibilityWarning, match=r"demand\.flow: 3.24e\+06 veh/h"):
+        ms.Demand(kind="flow", flow=900.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", PlausibilityWarning)
+        ms.Demand(kind="flow", flow="900 veh/h")

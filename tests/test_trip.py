@@ -296,7 +296,7 @@ def test_follow_cycle_distance_matches_trapezoidal_cycle_distance(dt: float) -> 
         df["speed_mps"], np.interp(df["time_s"], cyc.time - cyc.time[0], cyc.speed), atol=0.01
     )
     s = trip.summary()
-    assert s["infeasible_samples"] == 0 and "max_stop_error_m" not in s
+    assert s["trace_missed_samples"] == 0 and "max_stop_error_m" not in s
 
 
 def test_weak_vehicle_cannot_follow_the_cycle() -> None:
@@ -518,3 +518,16 @@ def test_route_trip_that_cannot_keep_its_route_says_how_far_short() -> None:
         1000.0 - stalled.state[K.S_STALLPOS], abs=1e-9
     )
     assert T.simulate("electric-bus", rt, 0.1).summary()["distance_short_m"] <= 0.1
+
+
+def test_simulate_many_progress_slices_give_the_same_table():
+    """``progress`` runs the variants in 20 slices: the same numbers, and the callback reaches
+    (n, n)."""
+    masses = np.linspace(12e3, 15e3, 45)
+    calls = []
+    a = T.simulate_many("electric-bus", "demo-urban", empty_mass=masses)
+    b = T.simulate_many(
+        "electric-bus", "demo-urban", empty_mass=masses, progress=lambda d, t: calls.append((d, t))
+    )
+    pd.testing.assert_frame_equal(a, b)
+    assert calls[-1] == (45, 45) and len(calls) == 15  # slices of ceil(45 / 20) = 3 variants

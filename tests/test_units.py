@@ -108,3 +108,14 @@ def test_api_strings_and_pint_quantities_equal_si():
     a = tv.simulate("tram", "tram-line", dt="100 ms").summary()["running_time_s"]
     b = tv.simulate("tram", "tram-line", dt=0.1).summary()["running_time_s"]
     assert a == b
+
+
+def test_angles_are_not_taken_as_grades():
+    """pint counts degrees as dimensionless: '20 deg' would become 0.349, not tan 20° = 0.364."""
+    with pytest.raises(ParameterError, match="grade: '20 deg' is an angle"):
+        parse_quantity("20 deg", "dimensionless", "grade")
+
+
+def test_errors_are_requoted_for_veh_units_too():
+    err = ParameterError("density", "must be >= 0 veh/m (got -0.001)")
+    assert str(err.in_unit("1/m", "veh/km")) == "density: must be >= 0 veh/km (got -1 veh/km)"

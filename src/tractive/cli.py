@@ -17,7 +17,10 @@ from rich.table import Table
 
 from tractive.cli_common import (
     EXIT_STATUS,
+    DtOpt,
     JsonOpt,
+    OutOpt,
+    YesOpt,
     _state,
     _warnings,
     app,
@@ -62,7 +65,7 @@ SUMMARY_LABELS = [
     ("energy_chain", "energy chain", ""),
     ("well_to_wheel", "well-to-wheel efficiency", ""),
     ("max_stop_error_m", "largest stop position error", "m"),
-    ("infeasible_samples", "samples it could not follow", ""),
+    ("trace_missed_samples", "samples it could not follow", ""),
 ]
 
 
@@ -105,18 +108,7 @@ TRIP_COLUMNS = 30  # columns of Trip.to_pandas() (for the size estimate of a run
 BYTES_PER_STEP_MEMORY = 8 * (17 * 3 + TRIP_COLUMNS)  # records, their copies and the table
 BYTES_PER_STEP_FILES = 8 * TRIP_COLUMNS * 2.5  # CSV (about 12 characters a cell) and Parquet
 
-OutOpt = Annotated[
-    Path | None,
-    typer.Option(help="Directory for the time series (CSV, Parquet), summary and PNG plots."),
-]
-YesOpt = Annotated[
-    bool,
-    typer.Option(
-        "--yes", help="Go on when the run needs more than half the memory or writes over 1 GB."
-    ),
-]
 LONG_RUN = 2_000_000  # steps (about 0.3 s): longer trips show a progress bar on a terminal
-DtOpt = Annotated[str, typer.Option(help="Time step [s], in [0.0001, 10] s.")]
 
 
 def _check_run_size(steps: float, out: Path | None, yes: bool) -> None:
@@ -177,10 +169,10 @@ def demo(
     as_json: JsonOpt = False,
 ) -> None:
     """Electric 12 m bus on the built-in urban line (9 stops, ±6 %, 30/50 km/h)."""
-    from tractive.trip import estimate_steps, simulate
+    from tractive.trip import check_dt, estimate_steps, simulate
 
     check_out_dir(out)
-    step = qty(dt, "s", "s", "dt")
+    step = check_dt(qty(dt, "s", "s", "dt"))
     steps = estimate_steps("electric-bus", "demo-urban", step)
     _check_run_size(steps, out, yes)
     with progress_bar("simulating", steps) if steps > LONG_RUN else nullcontext() as tick:
@@ -251,9 +243,7 @@ def presets(
 @handle_errors
 def vmax(
     vehicle: Annotated[str, typer.Option(help="Preset name or TOML file.")] = "urban-bus",
-    grade: Annotated[str, typer.Option(help="Grade [%], e.g. 5 or 5% or 0.05 (fraction).")] = (
-        "0 %"
-    ),
+    grade: Annotated[str, typer.Option(help="Grade [%], e.g. 5 (= 5 %) or '50 ‰'.")] = "0 %",
     cap: Annotated[bool, typer.Option(help="Cap at the vehicle's line speed VL.")] = False,
     as_json: JsonOpt = False,
 ) -> None:
@@ -350,14 +340,14 @@ def run(
 
     Exit code 3 when the trip does not end as planned (e.g. status stalled)."""
     from tractive.route import load_route
-    from tractive.trip import estimate_steps, simulate
+    from tractive.trip import check_dt, estimate_steps, simulate
     from tractive.vehicle import load_vehicle
 
     check_out_dir(out)
     if scheme not in ("exact", "euler"):
         raise ParameterError("scheme", f"must be exact or euler (got {scheme!r})")
-    step = qty(dt, "s", "s", "dt")
-    coast_m = qty(coast, "m", "m", "coast")
+    step = check_dt(qty(dt, "s", "s", "dt"))
+    coast_m = qty(coast, "m", "m", "coast_distance")
     veh = load_vehicle(vehicle)
     if passengers is not None:
         veh = veh.with_passengers(passengers)
@@ -383,7 +373,7 @@ def cycle(
     cycle: Annotated[
         str, typer.Option("--cycle", help="udds, hwfet, us06, wltc or a CSV file.")
     ] = "udds",
-    dt: Annotated[str, typer.Option(help="Time step [s], in [0.0001, 10] s.")] = "1 s",
+    dt: DtOpt = "1 s",
     allow_trace_miss: Annotated[
         bool,
         typer.Option(
@@ -400,13 +390,12 @@ def cycle(
     samples it missed, the largest speed deficit and the distance short; exit code 3 unless
     --allow-trace-miss."""
     from tractive.cycles import load_cycle
-    from tractive.trip import follow_cycle
+    from tractive.trip import check_dt, follow_cycle
 
     check_out_dir(out)
-    step = qty(dt, "s", "s", "dt")
+    step = check_dt(qty(dt, "s", "s", "dt"))
     cyc = load_cycle(cycle)
-    if step > 0:  # (a step <= 0 is refused by follow_cycle with the allowed range)
-        _check_run_size(cyc.duration / step, out, yes)
+    _check_run_size(cyc.duration / step, out, yes)
     trip = follow_cycle(vehicle, cyc, dt=step)
     _report_trip(trip, out, as_json, "cycle", allow_trace_miss)
 

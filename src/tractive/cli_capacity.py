@@ -41,6 +41,7 @@ enough for a probability of 1e-6 within about 10 %)."""
 capacity_app = typer.Typer(
     help="Line capacity: minimum spacing, Greenshields, bike lanes, rail signalling, signals.",
     no_args_is_help=True,
+    rich_markup_mode=None,
 )
 app.add_typer(capacity_app, name="capacity")
 
@@ -260,37 +261,23 @@ def rail_cmd(
     dwell_s = qty(dwell, "s", "s", "dwell_time")
     acc = qty(acceleration, "m/s**2", "m/s**2", "acceleration")
     count(aspects, "aspects", 3, 10)
-    rc = rail_line_capacity(
-        vmax,
-        ae,
-        lt,
-        signalling=signalling,
-        aspects=aspects,
-        sighting_margin=le,
-        system_delay=delay,
-        safety_margin=safety,
-        dwell_time=dwell_s,
-        acceleration=acc,
-        train_capacity=train_capacity,
-    )
+    rail: dict[str, Any] = {
+        "signalling": signalling,
+        "aspects": aspects,
+        "sighting_margin": le,
+        "system_delay": delay,
+        "safety_margin": safety,
+        "dwell_time": dwell_s,
+        "acceleration": acc,
+    }
+    rc = rail_line_capacity(vmax, ae, lt, train_capacity=train_capacity, **rail)
     opt = fixed_block_optimum(ae, lt, le, aspects)
     if plot is not None:
         from tractive.plots.capacity import plot_rail_capacity
 
-        plot_rail_capacity(  # the same arguments as rc: the plot shows the printed numbers
-            vmax,
-            ae,
-            lt,
-            signalling=signalling,
-            aspects=aspects,
-            sighting_margin=le,
-            system_delay=delay,
-            safety_margin=safety,
-            dwell_time=dwell_s,
-            acceleration=acc,
-            max_speed=max(2 * opt.critical_speed, vmax * 1.2),
-            path=str(plot),
-        )
+        # the same arguments as rc: the plot shows the printed numbers
+        max_speed = max(2 * opt.critical_speed, vmax * 1.2)
+        plot_rail_capacity(vmax, ae, lt, max_speed=max_speed, path=str(plot), **rail)
     lb = float(block_length(vmax, ae, aspects))
     dh = float(fixed_block_headway_distance(vmax, ae, lt, le, aspects))
     result = {
@@ -303,7 +290,7 @@ def rail_cmd(
         "headway_s": rc.headway,
         "limited_by": rc.limited_by,
         "capacity_trains_per_h": rc.trains_per_hour,
-        "passengers_per_h": rc.passengers_per_hour,
+        "capacity_pax_per_h": rc.passengers_per_hour,
         "optimum_line_speed_kmh": opt.critical_speed_kmh,
         "optimum_capacity_trains_per_h": opt.capacity_per_hour,
     }
@@ -552,7 +539,7 @@ def arrivals_cmd(
     lam = qty(flow, "veh/h", "1/s", "arrival_rate")
     if not lam > 0:
         raise ParameterError("arrival_rate", f"must be > 0 veh/h (got {lam * 3600:g} veh/h)")
-    ts = qty_list(durations, "s", "s", "durations", max_items=20)
+    ts = qty_list(durations, "s", "s", "duration", max_items=20)
     count(max_count, "max_count", 0, MAX_COUNT)
     n = list(range(max_count + 1))
     pmf = np.asarray(poisson_pmf(np.arange(max_count + 1)[:, None], lam, np.asarray(ts)[None, :]))

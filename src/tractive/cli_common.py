@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import contextlib
 import functools
 import json
 import math
 import os
 import sys
 import tempfile
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated, Any, TypeVar
 
@@ -18,6 +17,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
+from tractive._progress import terminal_bar
 from tractive.errors import ParameterError, TractiveError
 from tractive.units import given_unit, parse_list, parse_quantity
 
@@ -33,11 +33,23 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,  # option help shows its unit in brackets, e.g. [km/h]: no rich tags
 )
 console = Console(width=None if sys.stdout.isatty() else 120)
 
 F = TypeVar("F", bound=Callable[..., Any])
 
+OutOpt = Annotated[
+    Path | None,
+    typer.Option(help="Directory for the time series (CSV, Parquet), summary and PNG plots."),
+]
+YesOpt = Annotated[
+    bool,
+    typer.Option(
+        "--yes", help="Go on when the run needs more than half the memory or writes over 1 GB."
+    ),
+]
+DtOpt = Annotated[str, typer.Option(help="Time step [s], in [0.0001, 10] s.")]
 JsonOpt = Annotated[
     bool, typer.Option("--json", help="Print machine-readable JSON instead of tables.")
 ]
@@ -144,21 +156,9 @@ def memory_bytes() -> float:
         return 8e9
 
 
-@contextlib.contextmanager
-def progress_bar(label: str, total: float) -> Iterator[Callable[[float, float], None]]:
-    """A progress bar on stderr for a long loop, when stderr is a terminal and the output is
-    not JSON; yields ``tick(done, total)``. Elsewhere ``tick`` does nothing."""
-    if _state["json"] or not sys.stderr.isatty():
-        yield lambda done, total: None
-        return
-    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
-
-    cols = (TextColumn(label), BarColumn(), TextColumn("{task.percentage:>3.0f} %"))
-    with Progress(
-        *cols, TimeRemainingColumn(), console=Console(stderr=True), transient=True
-    ) as bar:
-        task = bar.add_task(label, total=total)
-        yield lambda done, total: bar.update(task, completed=done, total=total)
+def progress_bar(label: str, total: float) -> Any:
+    """A progress bar on stderr (see :func:`tractive._progress.terminal_bar`), none with --json."""
+    return terminal_bar(label, total, enabled=not _state["json"])
 
 
 def emit_json(obj: Any) -> None:

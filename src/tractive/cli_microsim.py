@@ -11,6 +11,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
 from tractive.cli_common import (
     JsonOpt,
+    YesOpt,
     app,
     check_out_dir,
     confirm_size,
@@ -37,12 +38,7 @@ def sim_cmd(
         str, typer.Option(help="Trajectories file: parquet, csv or both.")
     ] = "parquet",
     progress: Annotated[bool, typer.Option(help="Show a progress bar on stderr.")] = True,
-    yes: Annotated[
-        bool,
-        typer.Option(
-            "--yes", help="Go on when the run needs more than half the memory or writes over 1 GB."
-        ),
-    ] = False,
+    yes: YesOpt = False,
     as_json: JsonOpt = False,
 ) -> None:
     """Simulate strings of vehicles under their spacing laws (seed §2.3.2, §2.5, §2.6).

@@ -53,8 +53,10 @@ class ParameterError(TractiveError):
         if si_text == user_text or not user_text:
             return self
         num = r"(-?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)"
-        forms = sorted({si_text, si_unit, si_unit.replace("**", "^")}, key=len, reverse=True)
-        units = "|".join(re.escape(u) for u in forms if u)
+        forms = {si_text, si_unit, si_unit.replace("**", "^")}
+        if si_unit.startswith("1/"):  # flows and densities are written veh/s, veh/m as well
+            forms |= {f"{c}/{si_unit[2:]}" for c in ("veh", "pax", "bikes", "trains")}
+        units = "|".join(re.escape(u) for u in sorted(forms, key=len, reverse=True) if u)
 
         def quoted(m: re.Match[str]) -> str:
             return f"{convert(float(m.group(1)), si_unit, user_unit):.5g} {user_text}"

@@ -26,7 +26,7 @@ from tractive import kernel as K
 from tractive import micro_kernel as M
 from tractive.energy import J_PER_KWH, EnergyLedger
 from tractive.errors import ParameterError
-from tractive.plausibility import control_findings, warn_all
+from tractive.plausibility import control_findings, demand_findings, warn_all
 from tractive.route import Route
 from tractive.trip import DriverOptions, _tables, parameter_rows, simulate, vehicle_fields
 from tractive.units import convert_fields
@@ -221,6 +221,7 @@ class Demand:
             raise ParameterError("demand.vehicles", f"must be in [0, 5e7] (got {self.vehicles})")
         if self.kind == "flow":
             _positive("demand.flow", self.flow)
+            warn_all(demand_findings(self.flow), "demand")
         if self.headways not in ("constant", "poisson"):
             raise ParameterError("demand.headways", "must be constant or poisson")
         _positive("demand.start", self.start, allow_zero=True)

@@ -49,6 +49,8 @@ def vehicle_findings(
     ]
     out = []
     for name, value, key, unit in checks:
+        if key == "drag_area_m2" and value == 0.0:
+            continue  # no air drag at all: a deliberate model choice (e.g. validation runs)
         lo, hi = r[key]
         msg = _outside(name, value, lo, hi, unit, kind)
         if msg:
@@ -69,6 +71,13 @@ def control_findings(reaction_time: float, emergency_deceleration: float) -> lis
         if msg:
             out.append(msg)
     return out
+
+
+def demand_findings(flow: float) -> list[str]:
+    """A message when an entry flow (veh/s) exceeds what any lane carries."""
+    lo, hi = ranges()["demand"]["flow_veh_per_h"]
+    msg = _outside("demand.flow", flow * 3600.0, lo, hi, "veh/h", "flows one lane carries")
+    return [msg] if msg else []
 
 
 def warn_all(messages: list[str], subject: str) -> None:

@@ -9,6 +9,7 @@ one summary row per variant (memory grows with variants, not with steps).
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -17,6 +18,7 @@ import numpy as np
 import pandas as pd
 
 from tractive import kernel as K
+from tractive._progress import terminal_bar
 from tractive.cycles import DriveCycle, load_cycle
 from tractive.energy import DEFAULT_CHAIN, J_PER_KWH, EnergyChain, EnergyLedger, energy_chain
 from tractive.errors import InfeasibleError, ParameterError
@@ -110,9 +112,11 @@ class DriverOptions:
             raise ParameterError("max_time", f"must be in (0, 1e7] s (got {self.max_time})")
 
 
-def _check_dt(dt: float) -> float:
+@quantities(dt="s")
+def check_dt(dt: float) -> float:
+    """The time step ``dt`` (s) if it lies in the allowed range [0.0001, 10] s."""
     if not np.isfinite(dt) or not (1e-4 <= dt <= 10.0):
-        raise ParameterError("dt", f"must be in [0.0001, 10] s (got {dt})")
+        raise ParameterError("dt", f"must be in [0.0001, 10] s (got {dt:g} s)")
     return float(dt)
 
 
@@ -285,7 +289,7 @@ class Trip:
         (``accelerate_time_s``, ``brake_distance_m``, ...), the effective
         ``transmission_efficiency`` WT/WM with ``tank_to_wheel`` and ``well_to_wheel``, the
         ``status`` (:data:`STATUSES`) and ``distance_short_m``; routes add
-        ``max_stop_error_m``, cycles ``trace_missed_samples`` (= ``infeasible_samples``),
+        ``max_stop_error_m``, cycles ``trace_missed_samples`` (:attr:`infeasible_samples`),
         ``max_speed_deficit_mps`` and ``max_speed_deficit_kmh``."""
         lg = self.ledger
         km = self.distance / 1000.0
@@ -325,7 +329,6 @@ class Trip:
         if self.kind == "route":
             out["max_stop_error_m"] = self.stop_error
         else:
-            out["infeasible_samples"] = self.infeasible_samples
             out["trace_missed_samples"] = self.infeasible_samples
             out["max_speed_deficit_mps"] = self.max_speed_deficit
             out["max_speed_deficit_kmh"] = self.max_speed_deficit * 3.6
@@ -514,7 +517,7 @@ def simulate(
     """
     veh = load_vehicle(vehicle)
     rt = load_route(route)
-    dt = _check_dt(dt)
+    dt = check_dt(dt)
     opts = _options(
         options,
         scheme=scheme,
@@ -595,11 +598,11 @@ def follow_cycle(
 
     Computes the same forces and energies as :func:`simulate`; steps in which the vehicle cannot
     follow the trace (traction or brake limit) are flagged in the ``feasible`` column and counted
-    in ``summary()["infeasible_samples"]``. The trace is interpolated linearly between samples.
+    in ``summary()["trace_missed_samples"]``. The trace is interpolated linearly between samples.
     """
     veh = load_vehicle(vehicle)
     cyc = load_cycle(cycle)
-    dt = _check_dt(dt)
+    dt = check_dt(dt)
     opts = DriverOptions(scheme=scheme)
     p = parameter_rows(veh.model_dump(), opts, 1)[0]
     sv, se, ns, cv, cf, nc = (x[0] for x in _tables([veh]))
@@ -782,6 +785,7 @@ def simulate_many(
     *,
     options: DriverOptions | None = None,
     initial_speed: float = 0.0,
+    progress: bool | Callable[[float, float], None] = False,
     **variations: Any,
 ) -> pd.DataFrame:
     """Run many independent vehicle variants along one route in parallel (numba, no records).
@@ -789,10 +793,12 @@ def simulate_many(
     Either pass a list of vehicles, or one vehicle plus arrays of the fields to vary, e.g.
     ``simulate_many("electric-bus", "demo-urban", empty_mass=np.linspace(12e3, 15e3, 10000))``.
     Returns one row per variant: running time, speeds, energy ledger (kWh), tank and primary
-    energy, per-km figures and the status.
+    energy, per-km figures and the status. ``progress=True`` draws a progress bar on a
+    terminal (or pass a callback ``progress(variants done, variants)``); the variants then run
+    in 20 parallel slices.
     """
     rt = load_route(route)
-    dt = _check_dt(dt)
+    dt = check_dt(dt)
     opts = options or DriverOptions()
     vs, fields, n, label = _variants(vehicles, variations)
     P = np.ascontiguousarray(parameter_rows(fields, opts, n))
@@ -800,25 +806,39 @@ def simulate_many(
     stop_pos, stop_dwell = rt.trip_stops
     ST, LED, ACC, V0 = _batch_state(n, initial_speed)
     max_steps = int(opts.max_time / dt) + 10
-    K.route_many(
-        P,
-        sv,
-        se,
-        ns,
-        cv,
-        cf,
-        nc,
-        *_route_arrays(rt),
-        stop_pos,
-        stop_dwell,
-        dt,
-        V0,
-        ST,
-        LED,
-        ACC,
-        max_steps,
-    )
+    route_arrays = _route_arrays(rt)
+    step = n if progress is False else max(1, -(-n // 20))
+    with _ticker(progress, "variants", n) as tick:
+        for a in range(0, n, step):
+            b = min(a + step, n)
+            K.route_many(
+                P[a:b],
+                sv[a:b],
+                se[a:b],
+                ns[a:b],
+                cv[a:b],
+                cf[a:b],
+                nc[a:b],
+                *route_arrays,
+                stop_pos,
+                stop_dwell,
+                dt,
+                V0[a:b],
+                ST[a:b],
+                LED[a:b],
+                ACC[a:b],
+                max_steps,
+            )
+            tick(b, n)
     return _batch_frame(P, ST, LED, vs, fields, n, label, "route", rt.length)
+
+
+def _ticker(progress: bool | Callable[[float, float], None], label: str, total: float) -> Any:
+    """A context giving ``tick(done, total)``: the caller's callback, a terminal bar for
+    ``True``, or nothing."""
+    if callable(progress):
+        return contextlib.nullcontext(progress)
+    return terminal_bar(label, total, enabled=bool(progress))
 
 
 @quantities(dt="s")
@@ -830,7 +850,7 @@ def follow_cycle_many(
 ) -> pd.DataFrame:
     """Follow one drive cycle with many vehicle variants in parallel (see :func:`simulate_many`)."""
     cyc = load_cycle(cycle)
-    dt = _check_dt(dt)
+    dt = check_dt(dt)
     opts = DriverOptions()
     vs, fields, n, label = _variants(vehicles, variations)
     P = np.ascontiguousarray(parameter_rows(fields, opts, n))
@@ -866,7 +886,7 @@ def estimate_steps(vehicle: Vehicle | str, route: Route | str, dt: float) -> flo
     runs that would not fit in memory)."""
     veh = load_vehicle(vehicle)
     rt = load_route(route)
-    return _estimate_steps(veh, rt, _check_dt(dt))
+    return _estimate_steps(veh, rt, check_dt(dt))
 
 
 def _estimate_steps(veh: Vehicle, rt: Route, dt: float) -> float:

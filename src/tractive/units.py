@@ -65,7 +65,24 @@ def _parse_text(text: str, unit: str, bare_unit: str) -> tuple[float, str]:
     elif q.dimensionless and q.units == ureg.dimensionless:
         q = ureg.Quantity(float(q.magnitude), bare_unit)
     given = bare_unit if q.units == ureg.dimensionless else f"{q.units:~C}"
+    if q.dimensionless and _is_angle(q):
+        raise AngleError(given)
     return float(q.to(unit).magnitude), given
+
+
+class AngleError(ValueError):
+    """An angle (deg, rad) where a ratio is asked for: pint counts angles as dimensionless,
+    so ``"20 deg"`` would silently become 0.349 (a grade is tan α, not α)."""
+
+
+def _is_angle(q: Any) -> bool:
+    names = {str(u) for u in q.units._units}
+    return bool(names & _ANGLE_UNITS)
+
+
+_ANGLE_UNITS = {
+    "degree", "radian", "arcminute", "arcsecond", "turn", "gradian", "milliradian", "revolution",
+}  # fmt: skip
 
 
 def _from_pint(value: Any, unit: str) -> tuple[float | np.ndarray, str]:
@@ -132,6 +149,13 @@ def parse_quantity(
             return math.inf
         try:
             out, _ = _parse_text(value, unit, bare)
+        except AngleError:
+            raise ParameterError(
+                field,
+                f"{value!r} is an angle; give a ratio (a grade as rise over run: '5 %' or "
+                "tan(angle))",
+                where,
+            ) from None
         except pint.DimensionalityError:
             raise ParameterError(
                 field, f"{value!r} has the wrong dimension; expected {expected}", where
