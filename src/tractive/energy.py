@@ -142,10 +142,9 @@ class EnergyLedger:
         """ΔWK = ½·ME·(v_end² − v_start²), J."""
         return self.translational_kinetic_energy + self.rotational_kinetic_energy
 
-    @property
-    def balance_residual(self) -> Any:
-        """WT − (ΔWK + ΔWP + WR + WB + WEB), J (:func:`balance_residual`)."""
-        return balance_residual(
+    def _balance_terms(self) -> tuple[Any, ...]:
+        """WT, ΔWK, ΔWP, WR, WB, WEB: the terms of the balance of §2.4.2, in that order."""
+        return (
             self.traction_energy,
             self.kinetic_energy,
             self.potential_energy,
@@ -155,16 +154,14 @@ class EnergyLedger:
         )
 
     @property
+    def balance_residual(self) -> Any:
+        """WT − (ΔWK + ΔWP + WR + WB + WEB), J (:func:`balance_residual`)."""
+        return balance_residual(*self._balance_terms())
+
+    @property
     def largest_term(self) -> Any:
         """The largest magnitude among the balance terms, J (scale of the residual)."""
-        out = largest_term(
-            self.traction_energy,
-            self.kinetic_energy,
-            self.potential_energy,
-            self.friction_energy,
-            self.brake_energy,
-            self.electric_brake_energy,
-        )
+        out = largest_term(*self._balance_terms())
         return float(out) if np.ndim(out) == 0 else out
 
     @property
