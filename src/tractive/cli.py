@@ -15,6 +15,7 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
+from tractive._progress import on_first_compile
 from tractive.cli_common import (
     EXIT_STATUS,
     DtOpt,
@@ -433,6 +434,7 @@ def main(argv: list[str] | None = None) -> None:
     args = [a for a in args if a != "--debug"]
     _warnings.clear()
     warnings.showwarning = _show_warning
+    on_first_compile(lambda: typer.echo("compiling kernels (first run only)…", err=True))
     warnings.simplefilter("default")
     try:
         code = app(args=args, prog_name="tractive", standalone_mode=False)

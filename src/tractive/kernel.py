@@ -45,6 +45,10 @@ if __name__.endswith("_reference"):
 else:
     from numba import njit, prange
 
+    from tractive._progress import watch_compiles
+
+    watch_compiles()  # the command line says "compiling kernels (first run only)…"
+
 G = 9.80665
 
 # ---- vehicle parameter columns (one row per vehicle) --------------------------------------

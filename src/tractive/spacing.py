@@ -16,8 +16,11 @@ from typing import Any
 import numpy as np
 from numba import njit
 
+from tractive._progress import watch_compiles
 from tractive.errors import ParameterError
 from tractive.units import quantities
+
+watch_compiles()  # the command line says "compiling kernels (first run only)…"
 
 ArrayLike = Any
 
