@@ -3,6 +3,7 @@
 import dataclasses
 
 import numpy as np
+import pandas as pd
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -680,3 +681,36 @@ def test_time_space_plot_thins_dense_lines():
     assert "every 3rd drawn" in ax.get_title()
     (lc,) = [c for c in ax.collections if isinstance(c, LineCollection)]
     assert len(lc.get_segments()) == 10 * 39  # 10 vehicles, 40 points each
+
+
+def test_thread_chooser_follows_the_measured_speed():
+    """Measures both options, keeps the faster, re-measures the other every `reprobe` chunks,
+    and switches when the machine's load changes."""
+    from tractive.microsim import ThreadChooser
+
+    ch = ThreadChooser(2, reprobe=3)
+    seen = []
+    cost = {2: 1.0, 1: 2.0}  # two threads twice as fast
+    for chunk in range(12):
+        if chunk == 6:
+            cost = {2: 3.0, 1: 2.0}  # another process takes a core
+        t, probe = ch.next()
+        seen.append((t, probe))
+        ch.record(t, cost[t] * 1e6, 1e6)
+    assert seen[:2] == [(2, True), (1, True)]
+    assert [t for t, p in seen[2:6] if not p] == [2, 2, 2]  # the faster one
+    assert seen[5] == (1, True)  # re-measured after 3 chunks
+    assert seen[-1] == (1, False)  # one thread once two got slower
+    fixed = ThreadChooser(2, fixed=True)
+    assert fixed.next() == (2, True) and fixed.options == [2]
+
+
+def test_results_do_not_depend_on_the_thread_count():
+    sc = ms.load_scenario("signalised-street")
+    sc = ms.Scenario(**{**sc.__dict__, "duration": 300.0})
+    a = ms.run(sc, threads=1)
+    b = ms.run(sc, threads=2)
+    c = ms.run(sc)
+    pd.testing.assert_frame_equal(a.vehicles, b.vehicles)
+    pd.testing.assert_frame_equal(a.vehicles, c.vehicles)
+    pd.testing.assert_frame_equal(a.detectors, c.detectors)

@@ -487,13 +487,63 @@ class SimResult:
         return plot_detectors(self, path)
 
 
+CHUNK_UPDATES = 2_000_000
+"""Vehicle-updates per chunk of steps (about 20-40 ms): the unit of progress reports."""
+PROBE_UPDATES = 200_000
+"""Vehicle-updates of a chunk that measures a thread count (a few ms, see ThreadChooser)."""
+
+
+class ThreadChooser:
+    """Chooses the numba thread count of each chunk of steps from measured speed.
+
+    A parallel step waits for its slowest thread at the end of every step; when another process
+    keeps a core busy, two threads can be slower than one (measured on the 2-core machine: 33 vs
+    41 M updates/s at 100,000 vehicles). The chooser runs one chunk with each candidate (all
+    threads, one thread), then the one with the lowest measured cost per update, re-measuring
+    the other every ``reprobe`` chunks so that it follows the machine's load; a measurement takes
+    a short chunk (``PROBE_UPDATES``), so that it costs little when that option is the slow one.
+    Results do not depend on the thread count (each vehicle's update is independent)."""
+
+    def __init__(self, max_threads: int, reprobe: int = 40, fixed: bool = False) -> None:
+        self.options = [max_threads, 1] if max_threads > 1 and not fixed else [max_threads]
+        self.reprobe = reprobe
+        self.cost: dict[int, float] = {}  # threads -> seconds per update, last measured
+        self.since = 0  # chunks since the other option was measured
+
+    def best(self) -> int:
+        return min(self.cost, key=lambda t: self.cost[t])
+
+    def next(self) -> tuple[int, bool]:
+        """The thread count of the next chunk, and whether it is a measurement (the caller
+        then runs a short chunk: PROBE_UPDATES updates)."""
+        untested = [t for t in self.options if t not in self.cost]
+        if untested:
+            return untested[0], True
+        if len(self.options) > 1 and self.since >= self.reprobe:
+            return next(t for t in self.options if t != self.best()), True
+        return self.best(), False
+
+    def record(self, threads: int, seconds: float, updates: float) -> None:
+        """The time a chunk took with ``threads``; chunks without updates are not measured."""
+        if updates > 0:
+            self.cost[threads] = seconds / updates
+        # chunks since the other option was last measured
+        self.since = 0 if len(self.cost) > 1 and threads != self.best() else self.since + 1
+        if len(self.cost) < len(self.options):
+            self.since = 0
+
+
 def run(
     scenario: Scenario,
     progress: Callable[[float, float], None] | None = None,
     reference: bool = False,
     specialise: bool = True,
+    threads: int | None = None,
 ) -> SimResult:
     """Run a scenario. ``progress(t, duration)`` is called between chunks of steps.
+    ``threads``: numba threads of the parallel step; None (default) chooses between all of them
+    and one thread while the run goes (:class:`ThreadChooser`), so that a busy machine does not
+    make the parallel loop slower than one thread.
     ``reference=True`` runs the pure-Python reference kernel (slow; for tests).
     ``specialise=True`` steps scenarios in which every class follows the driver or CBTC law, on a
     line without lights and with one speed limit and one grade, with a streamlined update (the
@@ -604,15 +654,30 @@ def run(
     det = (det_pos, det_count, det_speed, det_occ, sec_pos, sec_ttd, sec_tts, queue_max)
     args = (X, XN, S, cls, entry_time, ledger, fleet, line, det, traj, int(sc.trajectory_every))
     mk.advance(0, state, *args)  # compile (first run) or load the kernel before the clock starts
+    import numba
+
+    chooser = ThreadChooser(
+        numba.get_num_threads() if threads is None else threads, fixed=threads is not None
+    )
+    # chunks of about CHUNK_UPDATES vehicle-updates (at least 1 step, at most 2,000 steps)
+    chunk = int(min(nsteps, 2000, max(1, CHUNK_UPDATES // max(n, 1))))
+    probe_chunk = int(min(chunk, max(1, PROBE_UPDATES // max(n, 1))))
+    saved = numba.get_num_threads()
     t0 = _time.perf_counter()
     done = 0
-    chunk = max(1, min(nsteps, 2000))
-    while done < nsteps:
-        k = min(chunk, nsteps - done)
-        mk.advance(k, state, *args)
-        done += k
-        if progress is not None:
-            progress(float(state[0]), sc.duration)
+    try:
+        while done < nsteps:
+            nthreads, probe = chooser.next()
+            k = min(probe_chunk if probe else chunk, nsteps - done)
+            numba.set_num_threads(nthreads)
+            before, tc = float(state[6]), _time.perf_counter()
+            mk.advance(k, state, *args)
+            chooser.record(nthreads, _time.perf_counter() - tc, float(state[6]) - before)
+            done += k
+            if progress is not None:
+                progress(float(state[0]), sc.duration)
+    finally:
+        numba.set_num_threads(saved)
     wall = _time.perf_counter() - t0
     updates = float(state[6])
     return _result(sc, X, S, ledger, cls, entry_time, state, det, traj, nsteps, wall, updates, P)
