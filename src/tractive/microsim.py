@@ -489,7 +489,7 @@ class SimResult:
 
 CHUNK_UPDATES = 2_000_000
 """Vehicle-updates per chunk of steps (about 20-40 ms): the unit of progress reports."""
-PROBE_UPDATES = 200_000
+PROBE_UPDATES = 500_000
 """Vehicle-updates of a chunk that measures a thread count (a few ms, see ThreadChooser)."""
 
 
@@ -497,40 +497,57 @@ class ThreadChooser:
     """Chooses the numba thread count of each chunk of steps from measured speed.
 
     A parallel step waits for its slowest thread at the end of every step; when another process
-    keeps a core busy, two threads can be slower than one (measured on the 2-core machine: 33 vs
-    41 M updates/s at 100,000 vehicles). The chooser runs one chunk with each candidate (all
-    threads, one thread), then the one with the lowest measured cost per update, re-measuring
-    the other every ``reprobe`` chunks so that it follows the machine's load; a measurement takes
-    a short chunk (``PROBE_UPDATES``), so that it costs little when that option is the slow one.
-    Results do not depend on the thread count (each vehicle's update is independent)."""
+    keeps a core busy, two threads can be slower than one (measured on the 2-core machine: 31-37
+    vs 41 M updates/s at 100,000 vehicles). The chooser measures one thread, then all threads,
+    in short chunks (``PROBE_UPDATES``), and runs the faster; every ``reprobe`` chunks it
+    measures the other option again so that it follows the machine's load. A measurement right
+    after a switch is not counted (worker threads of the previous parallel region may still be
+    spinning), and all threads are kept unless one thread is faster by more than ``margin``
+    (noise). Results do not depend on the thread count (each vehicle's update is independent).
+    """
 
-    def __init__(self, max_threads: int, reprobe: int = 40, fixed: bool = False) -> None:
-        self.options = [max_threads, 1] if max_threads > 1 and not fixed else [max_threads]
+    def __init__(
+        self, max_threads: int, reprobe: int = 40, fixed: bool = False, margin: float = 0.97
+    ) -> None:
+        self.options = [1, max_threads] if max_threads > 1 and not fixed else [max_threads]
+        self.many = max_threads
         self.reprobe = reprobe
+        self.margin = margin
         self.cost: dict[int, float] = {}  # threads -> seconds per update, last measured
-        self.since = 0  # chunks since the other option was measured
+        # planned short chunks (threads, measured?) before the next choice
+        self.plan: list[tuple[int, bool]] = []
+        if len(self.options) > 1:
+            self.plan = [(1, False), (1, True), (max_threads, False), (max_threads, True)]
+        self.since = 0  # chunks since the last measurements
 
     def best(self) -> int:
-        return min(self.cost, key=lambda t: self.cost[t])
+        """All threads unless one thread was measured faster by more than ``margin``."""
+        one, many = self.cost.get(1), self.cost.get(self.many)
+        if len(self.options) > 1 and one is not None and many is not None:
+            return 1 if one < self.margin * many else self.many
+        return self.many
 
     def next(self) -> tuple[int, bool]:
-        """The thread count of the next chunk, and whether it is a measurement (the caller
-        then runs a short chunk: PROBE_UPDATES updates)."""
-        untested = [t for t in self.options if t not in self.cost]
-        if untested:
-            return untested[0], True
-        if len(self.options) > 1 and self.since >= self.reprobe:
-            return next(t for t in self.options if t != self.best()), True
+        """The thread count of the next chunk, and whether it is a short measuring chunk."""
+        if not self.plan and len(self.options) > 1 and self.since >= self.reprobe:
+            other = 1 if self.best() != 1 else self.many
+            self.plan = [(other, False), (other, True)]
+        if self.plan:
+            return self.plan[0][0], True
         return self.best(), False
 
     def record(self, threads: int, seconds: float, updates: float) -> None:
-        """The time a chunk took with ``threads``; chunks without updates are not measured."""
-        if updates > 0:
-            self.cost[threads] = seconds / updates
-        # chunks since the other option was last measured
-        self.since = 0 if len(self.cost) > 1 and threads != self.best() else self.since + 1
-        if len(self.cost) < len(self.options):
+        """The time a chunk took with ``threads`` (chunks without updates are not measured)."""
+        if self.plan:
+            _, measured = self.plan.pop(0)
+            if measured and updates > 0:
+                self.cost[threads] = seconds / updates
             self.since = 0
+            return
+        if updates > 0:  # the running choice: a moving average (single chunks are noisy)
+            c = seconds / updates
+            self.cost[threads] = 0.5 * (self.cost.get(threads, c) + c)
+        self.since += 1
 
 
 def run(
