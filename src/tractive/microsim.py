@@ -489,7 +489,7 @@ class SimResult:
 
 CHUNK_UPDATES = 2_000_000
 """Vehicle-updates per chunk of steps (about 20-40 ms): the unit of progress reports."""
-PROBE_UPDATES = 500_000
+PROBE_UPDATES = 200_000
 """Vehicle-updates of a chunk that measures a thread count (a few ms, see ThreadChooser)."""
 
 
