@@ -460,17 +460,24 @@ def _run_chunks(
     est_steps: int,
     max_steps: int,
     progress: Callable[[float, float], None] | None = None,
+    first: np.ndarray | None = None,
 ) -> np.ndarray:
-    """Call ``step_fn(rec, n)`` with record buffers until it reports done; returns rows.
-    With ``progress``, the buffers are about 1/50 of the estimate and ``progress(steps done,
-    estimated steps)`` is called after each."""
+    """Call ``step_fn(rec, n)`` with record buffers until it reports done; returns the rows,
+    after ``first`` (the initial record) when given. The first buffer has a row for ``first``
+    in front, so that a trip that fits into it is returned without a copy. With ``progress``,
+    the buffers are about 1/50 of the estimate and ``progress(steps done, estimated steps)`` is
+    called after each."""
     chunks = []
     total = 0
     size = max(256, est_steps if progress is None else est_steps // 50)
+    head = 0 if first is None else 1
     while True:
-        rec = np.empty((size, K.NREC))
-        n, done = step_fn(rec, size)
-        chunks.append(rec[:n])
+        rec = np.empty((size + head, K.NREC))
+        if head:
+            rec[0] = first
+        n, done = step_fn(rec[head:], size)
+        chunks.append(rec[: n + head])
+        head = 0
         total += n
         if progress is not None:
             progress(total, max(est_steps, total))
@@ -480,7 +487,7 @@ def _run_chunks(
             break
         if progress is None:
             size = min(size * 2, 1_000_000)
-    return np.concatenate(chunks) if chunks else np.empty((0, K.NREC))
+    return chunks[0] if len(chunks) == 1 else np.concatenate(chunks)
 
 
 def _options(options: DriverOptions | None, **kw: Any) -> DriverOptions:
@@ -553,7 +560,6 @@ def simulate(
         k = K.route_run(*args, st, led, acc, rec, True, n)
         return k, st[K.S_DONE] > 0.5
 
-    rows = _run_chunks(step, est, int(opts.max_time / dt) + 10, progress)
     g0 = float(rt.grades[0])
     first = _initial_row(
         initial_speed,
@@ -562,7 +568,7 @@ def simulate(
         float(sv[0] if ns == 0 else se[0]),
         float(gravity_force(veh.total_mass, g0)),
     )
-    records = np.vstack([first, rows])
+    records = _run_chunks(step, est, int(opts.max_time / dt) + 10, progress, first)
     trip = Trip(
         vehicle=veh,
         records=records,
@@ -614,22 +620,22 @@ def follow_cycle(
     led = np.zeros(K.NLEDGER)
     acc = np.zeros((K.NPHASE, K.NACC))
     n = int(np.ceil(ct[-1] / dt)) + 2
-    rec = np.empty((n, K.NREC))
-    k = K.cycle_run(
-        p, sv, se, int(ns), cv, cf, int(nc), ct, cvv, cg, dt, st, led, acc, rec, True, n
-    )
+    rec = np.empty((n + 1, K.NREC))  # row 0: the initial record, then the kernel's rows
     g0 = float(cg[0])
-    first = _initial_row(
+    rec[0] = _initial_row(
         float(cvv[0]),
         g0,
         veh.line_speed,
         float(se[0]),
         float(gravity_force(veh.total_mass, g0)),
     )
-    first[K.R_VTARGET] = cvv[0]
+    rec[0, K.R_VTARGET] = cvv[0]
+    k = K.cycle_run(
+        p, sv, se, int(ns), cv, cf, int(nc), ct, cvv, cg, dt, st, led, acc, rec[1:], True, n
+    )
     return Trip(
         vehicle=veh,
-        records=np.vstack([first, rec[:k]]),
+        records=rec[: k + 1],
         ledger=_ledger(p, led, st),
         phase_totals=acc,
         state=st,

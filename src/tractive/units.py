@@ -246,9 +246,14 @@ def quantities(**units: str) -> Callable[[F], F]:
         if unknown:  # pragma: no cover - programming error
             raise TypeError(f"{fn.__name__} has no parameters {sorted(unknown)}")
 
+        positions = [i for i, name in enumerate(names) if name in units]
+
         @functools.wraps(fn)
         def wrapper(*args: Any, **kwargs: Any) -> Any:
-            if not any(map(_needs_parsing, args)) and not any(map(_needs_parsing, kwargs.values())):
+            # fast path: none of the declared quantities is given as text or a pint Quantity
+            if not any(i < len(args) and _needs_parsing(args[i]) for i in positions) and not any(
+                _needs_parsing(v) for k, v in kwargs.items() if k in units
+            ):
                 return fn(*args, **kwargs)
             bound = sig.bind(*args, **kwargs)
             given: dict[str, Any] = {}
