@@ -1,5 +1,6 @@
 """The README's Python examples run as written, and its first lines give the two set-up commands."""
 
+import itertools
 import re
 from pathlib import Path
 
@@ -48,3 +49,25 @@ def test_readme_shell_examples_run(tmp_path, monkeypatch, capsys):
         with pytest.raises(SystemExit) as info:
             main(shlex.split(cmd)[1:])
         assert info.value.code in (0, None), (cmd, capsys.readouterr().err)
+
+
+def test_readme_error_examples_are_what_the_command_prints(capsys):
+    """The `$ tractive ...` lines of the README's text blocks print the error line shown below
+    them, with exit code 2."""
+    import shlex
+
+    import pytest
+
+    from tractive.cli import main
+
+    text = README.read_text(encoding="utf-8")
+    pairs = []
+    for block in re.findall(r"```text\n(.*?)```", text, re.S):
+        lines = block.splitlines()
+        pairs += [(a[2:], b) for a, b in itertools.pairwise(lines) if a.startswith("$ ")]
+    assert len(pairs) >= 2
+    for cmd, expected in pairs:
+        with pytest.raises(SystemExit) as info:
+            main(shlex.split(cmd)[1:])
+        assert info.value.code == 2
+        assert capsys.readouterr().err.strip() == expected
