@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 from scipy.stats import norm, poisson
 
+from tractive._checks import check_range
 from tractive.errors import ParameterError
 from tractive.units import quantities
 
@@ -87,15 +88,7 @@ def _first(arr: np.ndarray, bad: np.ndarray) -> float:
 
 def _check_nonnegative(value: ArrayLike, field: str, unit: str, strict: bool = False) -> np.ndarray:
     """Finite and >= 0 (or > 0 when ``strict``); the message names the range and the unit."""
-    arr = _floats(value, field)
-    bad = ~np.isfinite(arr) | ((arr <= 0) if strict else (arr < 0))
-    if np.any(bad):
-        rule = "> 0" if strict else ">= 0"
-        raise ParameterError(
-            field,
-            f"must be finite and {rule} {unit}".rstrip() + f", got {_fmt(_first(arr, bad), unit)}",
-        )
-    return arr
+    return check_range(_floats(value, field), field, low=0.0, low_open=strict, unit=unit)
 
 
 def _rate(value: ArrayLike, field: str, allow_zero: bool) -> np.ndarray:

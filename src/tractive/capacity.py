@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import minimize_scalar
 
+from tractive._checks import check_range
 from tractive.errors import ParameterError
 from tractive.spacing import SpacingPolicy, safe_distance, stopping_distance
 from tractive.units import quantities
@@ -65,8 +66,7 @@ def min_spacing_flow(
     dS is :func:`~tractive.spacing.safe_distance` (Eq. 2.6) at equal speeds; 3600·f is the
     seed's flow in veh/h.
     """
-    if not vehicle_length > 0:
-        raise ParameterError("vehicle_length", f"must be > 0 m (got {vehicle_length})")
+    check_range(vehicle_length, "vehicle_length", low=0.0, low_open=True, unit="m")
     v = np.asarray(speed, dtype=float)
     ds = safe_distance(v, v, reaction_time, emergency_deceleration, failure_deceleration)
     f = v / (ds + vehicle_length)
@@ -122,18 +122,16 @@ def min_spacing_capacity(
     corrected form. When aF <= aE the flow grows with speed and the capacity is reached at
     ``line_speed`` (required then); likewise when v_crit > line_speed.
     """
-    for name, value in (
-        ("emergency_deceleration", emergency_deceleration),
-        ("vehicle_length", vehicle_length),
-    ):
-        if not (value > 0 and np.isfinite(value)):
-            raise ParameterError(name, f"must be > 0 (got {value})")
-    if not failure_deceleration > 0:
-        raise ParameterError(
-            "failure_deceleration", f"must be in (0, inf] (got {failure_deceleration})"
-        )
-    if line_speed is not None and not (line_speed > 0 and np.isfinite(line_speed)):
-        raise ParameterError("line_speed", f"must be > 0 m/s (got {line_speed})")
+    check_range(
+        emergency_deceleration, "emergency_deceleration", low=0.0, low_open=True, unit="m/s²"
+    )
+    check_range(vehicle_length, "vehicle_length", low=0.0, low_open=True, unit="m")
+    check_range(
+        failure_deceleration, "failure_deceleration", low=0.0, low_open=True, unit="m/s²",
+        allow_inf=True,
+    )  # fmt: skip
+    if line_speed is not None:
+        check_range(line_speed, "line_speed", low=0.0, low_open=True, unit="m/s")
     v_crit = min_spacing_critical_speed(
         emergency_deceleration, failure_deceleration, vehicle_length
     )
@@ -210,10 +208,9 @@ def block_length(line_speed: ArrayLike, emergency_deceleration: float, aspects: 
     LB = vmax²/(2·aE·(n − 2))."""
     if int(aspects) != aspects or aspects < 3:
         raise ParameterError("aspects", f"must be an integer >= 3 (got {aspects})")
-    if not emergency_deceleration > 0:
-        raise ParameterError(
-            "emergency_deceleration", f"must be > 0 m/s² (got {emergency_deceleration:g})"
-        )
+    check_range(
+        emergency_deceleration, "emergency_deceleration", low=0.0, low_open=True, unit="m/s²"
+    )
     v = np.asarray(line_speed, dtype=float)
     out = v * v / (2.0 * emergency_deceleration * (aspects - 2))
     return out if out.ndim else float(out)
@@ -234,10 +231,8 @@ def fixed_block_headway_distance(
     clear (the n − 1 blocks behind it free) when it sees it, LE before it, so that no train
     sees a restrictive aspect (the microsimulation's fixed-block law runs unimpeded from
     exactly this spacing on)."""
-    if not train_length > 0:
-        raise ParameterError("train_length", f"must be > 0 m (got {train_length})")
-    if not sighting_margin >= 0:
-        raise ParameterError("sighting_margin", f"must be >= 0 m (got {sighting_margin})")
+    check_range(train_length, "train_length", low=0.0, low_open=True, unit="m")
+    check_range(sighting_margin, "sighting_margin", low=0.0, unit="m")
     lb = block_length(line_speed, emergency_deceleration, aspects)
     return sighting_margin + train_length + (aspects - 1) * np.asarray(lb)
 
@@ -253,9 +248,7 @@ def fixed_block_headway(
     aspects: int = 3,
 ) -> Any:
     """Minimum headway TH = DH/vmax, s (seed §2.5.5)."""
-    v = np.asarray(line_speed, dtype=float)
-    if np.any(~(v > 0)):
-        raise ParameterError("line_speed", f"must be > 0 m/s (got {v[~(v > 0)].flat[0]:g})")
+    v = check_range(line_speed, "line_speed", low=0.0, low_open=True, unit="m/s")
     th = (
         fixed_block_headway_distance(
             v, emergency_deceleration, train_length, sighting_margin, aspects
@@ -321,9 +314,7 @@ def moving_block_headway(
     """Moving block / CBTC headway, s: brick-wall safe distance with the system delay
     (seed §2.5.5: "theoretical capacities of CBTC are similar to the minimum safe distance"):
     TH = (TE·v + v²/(2aE) + margin + LT)/v."""
-    v = np.asarray(line_speed, dtype=float)
-    if np.any(~(v > 0)):
-        raise ParameterError("line_speed", f"must be > 0 m/s (got {v[~(v > 0)].flat[0]:g})")
+    v = check_range(line_speed, "line_speed", low=0.0, low_open=True, unit="m/s")
     gap = stopping_distance(v, emergency_deceleration, system_delay) + safety_margin
     th = (gap + train_length) / v
     return th if np.ndim(th) else float(th)
@@ -352,10 +343,8 @@ def station_headway(
         ("separation", separation),
         ("operating_margin", operating_margin),
     ):
-        if not (value >= 0 and np.isfinite(value)):
-            raise ParameterError(name, f"must be finite and >= 0 (got {value})")
-    if not acceleration > 0:
-        raise ParameterError("acceleration", f"must be > 0 m/s² (got {acceleration})")
+        check_range(value, name, low=0.0, unit="m" if name == "separation" else "s")
+    check_range(acceleration, "acceleration", low=0.0, low_open=True, unit="m/s²")
     return float(
         dwell_time + np.sqrt(2.0 * (train_length + separation) / acceleration) + operating_margin
     )
@@ -414,12 +403,8 @@ def rail_line_capacity(
         ("safety_margin", safety_margin, "m"),
         ("train_capacity", train_capacity, ""),
     ):
-        if not (value >= 0 and np.isfinite(value)):
-            raise ParameterError(
-                name, f"must be finite and >= 0 {unit}".rstrip() + f" (got {value})"
-            )
-    if not (acceleration > 0 and np.isfinite(acceleration)):
-        raise ParameterError("acceleration", f"must be > 0 m/s² (got {acceleration})")
+        check_range(value, name, low=0.0, unit=unit)
+    check_range(acceleration, "acceleration", low=0.0, low_open=True, unit="m/s²")
     if signalling == "fixed-block":
         h_line = float(
             fixed_block_headway(

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from tractive._checks import check_range
 from tractive.errors import ParameterError
 from tractive.units import quantities
 
@@ -63,13 +64,11 @@ def _check(a: np.ndarray, ok: np.ndarray, field: str, rule: str) -> np.ndarray:
 
 
 def _nonneg(x: ArrayLike, field: str, unit: str = "") -> np.ndarray:
-    a = _arr(x)
-    return _check(a, a >= 0, field, f">= 0{unit and ' ' + unit}")
+    return check_range(x, field, low=0.0, unit=unit)
 
 
 def _positive(x: ArrayLike, field: str, unit: str = "") -> np.ndarray:
-    a = _arr(x)
-    return _check(a, a > 0, field, f"> 0{unit and ' ' + unit}")
+    return check_range(x, field, low=0.0, low_open=True, unit=unit)
 
 
 def _at_most(x: np.ndarray, limit: np.ndarray, field: str, what: str, unit: str) -> None:

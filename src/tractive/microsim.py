@@ -24,6 +24,7 @@ import pandas as pd
 
 from tractive import kernel as K
 from tractive import micro_kernel as M
+from tractive._checks import check_range
 from tractive.energy import J_PER_KWH, EnergyLedger
 from tractive.errors import ParameterError
 from tractive.plausibility import control_findings, demand_findings, warn_all
@@ -43,11 +44,7 @@ LAW_CODES = {
 
 
 def _positive(name: str, value: float, allow_zero: bool = False) -> float:
-    ok = value >= 0 if allow_zero else value > 0
-    if not (ok and np.isfinite(value)):
-        rng = ">= 0" if allow_zero else "> 0"
-        raise ParameterError(name, f"must be finite and {rng} (got {value})")
-    return float(value)
+    return float(check_range(value, name, low=0.0, low_open=not allow_zero))
 
 
 _CLASS_UNITS = {

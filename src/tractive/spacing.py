@@ -16,8 +16,8 @@ from typing import Any
 import numpy as np
 from numba import njit
 
+from tractive._checks import check_range
 from tractive._progress import watch_compiles
-from tractive.errors import ParameterError
 from tractive.units import quantities
 
 watch_compiles()  # the command line says "compiling kernels (first run only)…"
@@ -26,20 +26,12 @@ ArrayLike = Any
 
 
 def _check_positive(name: str, value: ArrayLike, allow_inf: bool = False) -> np.ndarray:
-    a = np.asarray(value, dtype=float)
-    bad = ~(a > 0) | (np.isinf(a) & (not allow_inf)) | np.isnan(a)
-    if np.any(bad):
-        rng = "(0, inf]" if allow_inf else "(0, inf)"
-        raise ParameterError(name, f"must be in {rng} (got {a[bad].flat[0]})")
-    return a
+    unit = "m/s²" if "deceleration" in name else ""
+    return check_range(value, name, low=0.0, low_open=True, unit=unit, allow_inf=allow_inf)
 
 
 def _check_nonneg(name: str, value: ArrayLike) -> np.ndarray:
-    a = np.asarray(value, dtype=float)
-    bad = ~(a >= 0) | ~np.isfinite(a)
-    if np.any(bad):
-        raise ParameterError(name, f"must be finite and >= 0 (got {a[bad].flat[0]})")
-    return a
+    return check_range(value, name, low=0.0)
 
 
 @quantities(speed="m/s", deceleration="m/s**2", delay="s")
