@@ -154,3 +154,26 @@ def test_grid_thermal_well_to_tank_in_seed_range() -> None:
 def test_petrol_well_to_tank_near_seed() -> None:
     # seed: eta_WTT about 0.9 for gasoline; JEC WTW v5 gives about 0.85
     assert 0.8 <= energy_chain("petrol").well_to_tank <= 0.92
+
+
+def test_every_preset_kind_is_found_the_same_way():
+    """One loader for vehicle, route, cycle and scenario presets: names without case, `_` as
+    `-`, and an unknown name lists the known ones."""
+    import pytest
+
+    import tractive as tv
+    from tractive import microsim as ms
+    from tractive.errors import UnknownPresetError
+
+    assert tv.preset("Urban_Bus") == tv.preset("urban-bus")
+    assert tv.route_preset("DEMO_URBAN").length == tv.route_preset("demo-urban").length
+    assert tv.cycle_preset("UDDS").duration == tv.cycle_preset("udds").duration
+    assert ms.load_scenario("Car_Platoon").name == ms.load_scenario("car-platoon").name
+    for load, known in (
+        (tv.preset, tv.preset_names()),
+        (tv.route_preset, tv.route_names()),
+        (tv.cycle_preset, tv.cycle_names()),
+        (ms.load_scenario, ms.scenario_names()),
+    ):
+        with pytest.raises(UnknownPresetError, match=", ".join(known)):
+            load("nothing-like-it")

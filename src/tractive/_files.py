@@ -9,10 +9,12 @@ from __future__ import annotations
 
 import re
 import tomllib
+from functools import cache
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from tractive.errors import ParameterError
+from tractive.errors import ParameterError, UnknownPresetError
 
 _TOML_AT = re.compile(r"\s*\(at line (\d+), column (\d+)\)\s*$")
 _TOML_END = re.compile(r"\s*\(at end of document\)\s*$")
@@ -141,3 +143,22 @@ def where_at(where: str, text: str | None, loc: tuple[str | int, ...]) -> str:
     """``where`` with ``, line N`` added when the line of ``loc`` is found in ``text``."""
     line = line_of(text, loc)
     return f"{where}, line {line}" if line else where
+
+
+# ---- built-in presets (data files in the package) ----------------------------------------------
+@cache
+def preset_names(folder: str, suffix: str = ".toml") -> list[str]:
+    """Names of the presets in ``tractive/data/<folder>`` (files ending in ``suffix``)."""
+    root = resources.files("tractive") / "data" / folder
+    return sorted(p.name[: -len(suffix)] for p in root.iterdir() if p.name.endswith(suffix))
+
+
+def preset_text(kind: str, folder: str, name: str, suffix: str = ".toml") -> tuple[str, str]:
+    """(key, text) of a built-in preset: the name is matched without case, ``_`` as ``-``;
+    an unknown name is an :class:`~tractive.errors.UnknownPresetError` listing the known ones."""
+    key = str(name).strip().lower().replace("_", "-")
+    names = preset_names(folder, suffix)
+    if key not in names:
+        raise UnknownPresetError(kind, str(name), names)
+    root = resources.files("tractive") / "data" / folder
+    return key, (root / f"{key}{suffix}").read_text(encoding="utf-8")

@@ -10,15 +10,15 @@ import csv
 import io
 from dataclasses import dataclass
 from functools import cache
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
+from tractive import _files
 from tractive._files import exists, read_text
-from tractive.errors import ParameterError, UnknownPresetError, did_you_mean
+from tractive.errors import ParameterError, did_you_mean
 from tractive.route import check_grade
 from tractive.units import parse_quantity
 
@@ -179,24 +179,16 @@ def _bad(cell: str, col: str, where: str) -> float:
     raise ParameterError(col, f"cannot read {cell!r} as a number", where)
 
 
-def _dir() -> Any:
-    return resources.files("tractive") / "data" / "cycles"
-
-
-@cache
 def cycle_names() -> list[str]:
-    """Names of the built-in drive cycles."""
-    return sorted(p.name[:-4] for p in _dir().iterdir() if p.name.endswith(".csv"))
+    """Names of the built-in drive cycles (``tractive/data/cycles``)."""
+    return _files.preset_names("cycles", ".csv")
 
 
 @cache
 def cycle_preset(name: str) -> DriveCycle:
     """A built-in drive cycle (``udds``, ``hwfet``, ``us06``)."""
-    key = name.strip().lower()
-    if key not in cycle_names():
-        raise UnknownPresetError("cycle", name, cycle_names())
-    with resources.as_file(_dir() / f"{key}.csv") as path:
-        return DriveCycle.from_csv(path, name=key)
+    key, text = _files.preset_text("cycle", "cycles", name, ".csv")
+    return DriveCycle.from_csv_text(text, name=key, where=f"cycle preset {key}")
 
 
 def load_cycle(spec: str | Path | DriveCycle) -> DriveCycle:

@@ -17,16 +17,16 @@ import csv
 import io
 from dataclasses import dataclass, field
 from functools import cache
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pydantic
 
+from tractive import _files
 from tractive._files import exists, parse_toml, read_text, read_toml, where_at
 from tractive._model import FileTable, format_loc, parse_loc, quantity, validate
-from tractive.errors import ParameterError, UnknownPresetError, did_you_mean
+from tractive.errors import ParameterError, did_you_mean
 from tractive.units import parse_quantity, quantities
 
 MAX_GRADE = 0.5
@@ -472,23 +472,15 @@ class _RouteFile(FileTable):
     limits: list[_LimitEntry] | None = None
 
 
-def _routes_dir() -> Any:
-    return resources.files("tractive") / "data" / "routes"
-
-
-@cache
 def route_names() -> list[str]:
-    """Names of the built-in example routes."""
-    return sorted(p.name[:-5] for p in _routes_dir().iterdir() if p.name.endswith(".toml"))
+    """Names of the built-in example routes (``tractive/data/routes``)."""
+    return _files.preset_names("routes")
 
 
 @cache
 def route_preset(name: str) -> Route:
     """A built-in route by name (see :func:`route_names`)."""
-    key = name.strip().lower().replace("_", "-")
-    if key not in route_names():
-        raise UnknownPresetError("route", name, route_names())
-    text = (_routes_dir() / f"{key}.toml").read_text(encoding="utf-8")
+    key, text = _files.preset_text("route", "routes", name)
     where = f"route preset {key}"
     return Route.from_dict(parse_toml(text, "route", where), where=where, text=text)
 

@@ -14,16 +14,16 @@ defaults to 1 h and ``line.speed_limit`` to no limit, as documented.
 
 from __future__ import annotations
 
-from importlib import resources
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
 from pydantic import BeforeValidator, Field, StrictBool, StrictInt, StrictStr
 
+from tractive import _files
 from tractive import microsim as ms
 from tractive._files import exists, parse_toml, read_toml, where_at
 from tractive._model import FileTable, format_loc, quantity, validate
-from tractive.errors import ParameterError, TractiveError, UnknownPresetError
+from tractive.errors import ParameterError, TractiveError
 from tractive.microsim import Law
 from tractive.route import MAX_SPEED, NO_LIMIT_WORDS, Route, load_route
 from tractive.units import parse_quantity
@@ -324,23 +324,16 @@ def scenario_from_dict(
     return b.build(ms.Scenario, (), kw)
 
 
-def _folder() -> Any:
-    return resources.files("tractive") / "data" / "scenarios"
-
-
 def scenario_names() -> list[str]:
     """Names of the built-in example scenarios (``tractive/data/scenarios``)."""
-    return sorted(p.name[:-5] for p in _folder().iterdir() if p.name.endswith(".toml"))
+    return _files.preset_names("scenarios")
 
 
 def load_scenario(path: str | Path) -> ms.Scenario:
     """Load a scenario TOML file, or a built-in scenario by name (see :func:`scenario_names`)."""
     p = Path(path)
     if not exists(p) and not str(path).endswith(".toml"):
-        name = str(path)
-        if name not in scenario_names():
-            raise UnknownPresetError("scenario", name, scenario_names())
-        text = (_folder() / f"{name}.toml").read_text(encoding="utf-8")
+        name, text = _files.preset_text("scenario", "scenarios", str(path))
         where = f"scenario {name}"
         return scenario_from_dict(parse_toml(text, "scenario", where), where=where, text=text)
     data, text = read_toml(p, "scenario")

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import itertools
 from functools import cache
-from importlib import resources
 from pathlib import Path
 from typing import Any, ClassVar, Literal
 
@@ -16,9 +15,10 @@ import numpy as np
 import tomli_w
 from pydantic import Field, field_validator, model_validator
 
+from tractive import _files
 from tractive._files import exists, parse_toml, read_toml
 from tractive._model import TractiveModel
-from tractive.errors import ParameterError, UnknownPresetError, did_you_mean
+from tractive.errors import ParameterError, did_you_mean
 from tractive.plausibility import vehicle_findings, warn_all
 from tractive.units import parse_quantity
 
@@ -303,23 +303,15 @@ class Vehicle(TractiveModel):
 
 
 # ---- presets ------------------------------------------------------------------------------
-def _preset_dir() -> Any:
-    return resources.files("tractive") / "data" / "vehicles"
-
-
-@cache
 def preset_names() -> list[str]:
-    """Names of the built-in vehicle presets."""
-    return sorted(p.name[:-5] for p in _preset_dir().iterdir() if p.name.endswith(".toml"))
+    """Names of the built-in vehicle presets (``tractive/data/vehicles``)."""
+    return _files.preset_names("vehicles")
 
 
 @cache
 def preset(name: str) -> Vehicle:
     """A built-in vehicle preset by name (see :func:`preset_names`)."""
-    key = name.strip().lower().replace("_", "-")
-    if key not in preset_names():
-        raise UnknownPresetError("vehicle", name, preset_names())
-    text = (_preset_dir() / f"{key}.toml").read_text(encoding="utf-8")
+    key, text = _files.preset_text("vehicle", "vehicles", name)
     where = f"preset {key}"
     return Vehicle.from_dict(parse_toml(text, "vehicle", where), where=where, text=text)
 
