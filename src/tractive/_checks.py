@@ -16,6 +16,18 @@ import numpy as np
 from tractive.errors import ParameterError
 
 
+def as_floats(value: Any, field: str) -> np.ndarray:
+    """``value`` as a float array; booleans and non-numbers are a ParameterError."""
+    if isinstance(value, bool | np.bool_):
+        raise ParameterError(field, f"must be a number, got {value!r}")
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(
+            field, f"must be a number or an array of numbers, got {value!r}"
+        ) from None
+
+
 def _rule(low: float | None, high: float | None, low_open: bool, high_open: bool) -> str:
     if low is not None and high is not None:
         return f"in {'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
@@ -52,14 +64,7 @@ def check_range(
     allow_inf : bool
         Let +inf (or -inf) through the range check (it must still satisfy the bounds).
     """
-    if isinstance(value, bool | np.bool_):
-        raise ParameterError(field, f"must be a number, got {value!r}")
-    try:
-        a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ParameterError(
-            field, f"must be a number or an array of numbers, got {value!r}"
-        ) from None
+    a = as_floats(value, field)
     ok = ~np.isnan(a)
     if not allow_inf:
         ok &= np.isfinite(a)

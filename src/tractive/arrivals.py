@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 from scipy.stats import norm, poisson
 
-from tractive._checks import check_range
+from tractive._checks import as_floats, check_range
 from tractive.errors import ParameterError
 from tractive.units import quantities
 
@@ -70,25 +70,13 @@ def _fmt(value: float, unit: str) -> str:
     return f"{value:g} {unit}".rstrip() if unit else f"{value:g}"
 
 
-def _floats(value: ArrayLike, field: str) -> np.ndarray:
-    if isinstance(value, bool | np.bool_):
-        raise ParameterError(field, f"must be a number, got {value!r}")
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ParameterError(
-            field, f"must be a number or an array of numbers, got {value!r}"
-        ) from None
-    return arr
-
-
 def _first(arr: np.ndarray, bad: np.ndarray) -> float:
     return float(np.broadcast_to(arr, bad.shape)[bad].flat[0])
 
 
 def _check_nonnegative(value: ArrayLike, field: str, unit: str, strict: bool = False) -> np.ndarray:
     """Finite and >= 0 (or > 0 when ``strict``); the message names the range and the unit."""
-    return check_range(_floats(value, field), field, low=0.0, low_open=strict, unit=unit)
+    return check_range(value, field, low=0.0, low_open=strict, unit=unit)
 
 
 def _rate(value: ArrayLike, field: str, allow_zero: bool) -> np.ndarray:
@@ -97,7 +85,7 @@ def _rate(value: ArrayLike, field: str, allow_zero: bool) -> np.ndarray:
 
 def _count(value: ArrayLike, field: str) -> np.ndarray:
     """Non-negative integer(s): accepts ints and integral floats (10.0), returns int64."""
-    arr = _floats(value, field)
+    arr = as_floats(value, field)
     bad = ~np.isfinite(arr) | (arr < 0) | (arr != np.floor(arr))
     if np.any(bad):
         raise ParameterError(field, f"must be an integer >= 0, got {_fmt(_first(arr, bad), '')}")
@@ -106,7 +94,7 @@ def _count(value: ArrayLike, field: str) -> np.ndarray:
 
 def _integer(value: ArrayLike, field: str) -> np.ndarray:
     """Integer(s) of any sign (the argument n of a probability function), returns float."""
-    arr = _floats(value, field)
+    arr = as_floats(value, field)
     bad = np.isnan(arr) | (np.isfinite(arr) & (arr != np.floor(arr)))
     if np.any(bad):
         raise ParameterError(field, f"must be an integer number, got {_fmt(_first(arr, bad), '')}")
@@ -115,14 +103,14 @@ def _integer(value: ArrayLike, field: str) -> np.ndarray:
 
 def _times(value: ArrayLike, field: str) -> np.ndarray:
     """Evaluation times of a density or distribution: any real number (s), not NaN."""
-    arr = _floats(value, field)
+    arr = as_floats(value, field)
     if np.any(np.isnan(arr)):
         raise ParameterError(field, "must be a number (s), got nan")
     return arr
 
 
 def _target(value: ArrayLike, field: str = "target_probability") -> np.ndarray:
-    arr = _floats(value, field)
+    arr = as_floats(value, field)
     bad = ~(arr > 0) | ~(arr < 1)
     if np.any(bad):
         raise ParameterError(
@@ -432,7 +420,7 @@ def overflow_monte_carlo(
         raise ParameterError("cycles", f"must be an integer >= 1, got {cycles!r}")
     if cycles > MAX_CYCLES:
         raise ParameterError("cycles", f"must be <= {MAX_CYCLES:,} (got {cycles:,})")
-    conf = _floats(confidence, "confidence")
+    conf = as_floats(confidence, "confidence")
     if conf.ndim != 0 or not 0.0 < float(conf) < 1.0:
         raise ParameterError("confidence", f"must be in (0, 1) exclusive, got {confidence!r}")
     rng = _rng(seed)
