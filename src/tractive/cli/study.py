@@ -1,5 +1,6 @@
 """Command line for network studies (issue 12): ``tractive study plan FILE``, ``tractive study
-run FILE [--out DIR]`` and ``tractive study query DIR "SQL"`` (docs/gtfs.md).
+run FILE [--out DIR]``, ``tractive study query DIR "SQL"`` and ``tractive study report DIR``
+(the network outputs: tables and plots; docs/gtfs.md).
 
 ``run`` writes each finished chunk as a Parquet part of the results store (default: the folder
 ``<name>-results`` beside the study file) and, on a store left by an interrupted run, computes
@@ -10,26 +11,25 @@ only the chunks still missing; in process, or on Dask with ``--local-cluster N``
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
-from tractive.cli.common import (
-    JsonOpt,
-    console,
-    emit_json,
-    fmt,
-    frame_table,
-    handle_errors,
-    sub_app,
-)
+from tractive.cli import common as c
+from tractive.cli.common import JsonOpt, console, emit_json, fmt, handle_errors
 from tractive.errors import ParameterError
 
-study_app = sub_app(
+study_app = c.sub_app(
     "study",
     "Network studies: every trip of a GTFS feed (or routes) x vehicles x conditions.",
 )
 FileArg = Annotated[Path, typer.Argument(help="The study file (TOML).", show_default=False)]
+StoreArg = Annotated[Path, typer.Argument(help="A results store.", show_default=False)]
+
+
+def _opt(help: str, **kw: Any) -> Any:
+    """An option without a shown default (the help says it)."""
+    return typer.Option(help=help, show_default=False, **kw)
 
 
 @study_app.command("plan")
@@ -61,27 +61,15 @@ def run_cmd(
         typer.Option(help="Results store (default: <name>-results beside the study file)."),
     ] = None,
     scheduler: Annotated[
-        str | None,
-        typer.Option(
-            help="Run on the existing Dask cluster with this scheduler (tcp://host:port).",
-            show_default=False,
-        ),
+        str | None, _opt("Run on the existing Dask cluster with this scheduler (tcp://host:port).")
     ] = None,
     local_cluster: Annotated[
         int | None,
-        typer.Option(
-            help="Run on a Dask LocalCluster of N worker processes started for this run.",
-            min=1,
-            show_default=False,
-        ),
+        _opt("Run on a Dask LocalCluster of N worker processes started for this run.", min=1),
     ] = None,
     connect_timeout: Annotated[
         float | None,
-        typer.Option(
-            help="s to wait for the --scheduler before giving up (default 10 s).",
-            min=0.1,
-            show_default=False,
-        ),
+        _opt("s to wait for the --scheduler before giving up (default 10 s).", min=0.1),
     ] = None,
     as_json: JsonOpt = False,
 ) -> None:
@@ -116,7 +104,7 @@ def run_cmd(
 @study_app.command("query")
 @handle_errors
 def query_cmd(
-    folder: Annotated[Path, typer.Argument(help="A results store.", show_default=False)],
+    folder: StoreArg,
     sql: Annotated[str, typer.Argument(help='SQL on the view "results".', show_default=False)],
     as_json: JsonOpt = False,
 ) -> None:
@@ -127,4 +115,84 @@ def query_cmd(
     if as_json:
         emit_json({"columns": list(df.columns), "rows": df.to_dict(orient="records")})
         return
-    console.print(frame_table("results", df.to_dict(orient="records")))
+    console.print(c.frame_table("results", df.to_dict(orient="records")))
+
+
+_ROUTE_COLS = (
+    ("route_id", "route"), ("vehicle", "vehicle"), ("trips", "trips"),
+    ("energy_kwh_per_km_mean", "energy/km mean [kWh/km]"),
+    ("energy_kwh_per_km_min", "min [kWh/km]"), ("energy_kwh_per_km_max", "max [kWh/km]"),
+    ("delay_s_max", "max delay [s]"), ("late_share", "late share [-]"),
+    ("peak_traction_power_kw", "peak traction [kW]"),
+    ("peak_battery_power_kw", "peak battery [kW]"),
+)  # fmt: skip
+_DAY_COLS = (
+    ("vehicle", "vehicle"), ("condition", "condition"), ("passengers", "pax"),
+    ("temperature_c", "temp. [°C]"), ("service_id", "service"),
+    ("trips", "trips"), ("blocks", "blocks"),
+    ("energy_kwh", "energy [kWh]"), ("wall_energy_kwh", "wall [kWh]"), ("fuel_l", "fuel [L]"),
+    ("late_trips", "late trips"),
+)  # fmt: skip
+_BATTERY_COLS = (
+    ("vehicle", "vehicle"), ("condition", "condition"), ("passengers", "pax"),
+    ("temperature_c", "temp. [°C]"), ("usable_energy_kwh", "usable [kWh]"), ("blocks", "blocks"),
+    ("feasible_blocks", "feasible"), ("feasible_share", "share [-]"),
+    ("max_draw_kwh_max", "largest block draw [kWh]"),
+)  # fmt: skip
+
+
+def _show(title: str, df: Any, cols: tuple[tuple[str, str], ...]) -> None:
+    keep = tuple((k, h) for k, h in cols if k in df.columns)
+    console.print(c.frame_table(title, df.to_dict(orient="records"), keep))
+
+
+@study_app.command("report")
+@handle_errors
+def report_cmd(
+    folder: StoreArg,
+    late: Annotated[
+        str, typer.Option(help="Delay beyond which a trip is late [min] (default 1 min).")
+    ] = "1 min",
+    battery: Annotated[
+        str | None,
+        _opt(
+            "Usable battery energy for a block [kWh], for every electric vehicle (default: "
+            "each vehicle's battery capacity x its initial state of charge)."
+        ),
+    ] = None,
+    out: Annotated[
+        Path | None,
+        _opt("Directory for the tables (CSV, Parquet) and PNG plots (default DIR/report)."),
+    ] = None,
+    as_json: JsonOpt = False,
+) -> None:
+    """Network outputs of a results store: energy per trip, block and service day per vehicle
+    and condition, running time against the schedule (late trips), peak power and energy per
+    km per route, the share of blocks a battery can run; tables and plots written to --out."""
+    from tractive.plots.network import plot_network
+    from tractive.study.network import network_report, write_tables
+    from tractive.study.store import check_store
+
+    check_store(folder)
+    late_s = c.qty(late, "min", "s", "late")
+    battery_j = None if battery is None else c.qty(battery, "kWh", "J", "battery")
+    target = c.check_out_dir(out if out is not None else folder / "report")
+    rep = network_report(folder, late=late_s, battery=battery_j)
+    assert target is not None
+    files = [str(p) for p in write_tables(rep, target)]
+    files += [str(p) for p in plot_network(rep.routes, rep.route_day, rep.late_margin_s, target)]
+    for line in rep.notes:
+        typer.echo(f"note: {line}", err=True)
+    if as_json:
+        from tractive.study.network import report_dict
+
+        emit_json({**report_dict(rep, rows=False), "files": files})
+        return
+    _show("energy and peak power per route (over trips and conditions)", rep.routes, _ROUTE_COLS)
+    _show("per service day", rep.days, _DAY_COLS)
+    _show("blocks without recharging", rep.battery, _BATTERY_COLS)
+    n_late = int(rep.trips["late"].sum())
+    console.print(
+        f"{n_late} of {len(rep.trips)} trip simulations late (delay > {fmt(late_s / 60)} min); "
+        f"{len(files)} files in {target}"
+    )

@@ -48,6 +48,8 @@ class Study:
     chunks: tuple[Chunk, ...]
     problems: tuple[str, ...]
     fingerprint: str
+    folder: Path | None = None
+    """The folder of the study file (its paths are relative to it); None: not known."""
 
     @property
     def simulations(self) -> int:
@@ -114,7 +116,8 @@ def load_study(spec: StudyFile, folder: Path) -> Study:
         trips = [load_route(_local(folder, r)) for r in spec.routes or []]
     cond = conditions_table(spec)
     chunks = _chunks(trips, spec, len(cond))
-    return Study(spec, tuple(trips), cond, chunks, problems, _fingerprint(spec, trips, cond))
+    fingerprint = _fingerprint(spec, trips, cond)
+    return Study(spec, tuple(trips), cond, chunks, problems, fingerprint, folder.resolve())
 
 
 def _read_elev(path: Path):  # type: ignore[no-untyped-def]

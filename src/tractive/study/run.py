@@ -26,7 +26,8 @@ from tractive.study.cluster import CONNECT_TIMEOUT
 from tractive.study.design import Chunk, Study, route_id_of
 from tractive.study.store import finish_store, open_store, write_part
 
-_VARIED = ("passengers", "auxiliary_power", "aggressiveness")
+VARIED = ("passengers", "auxiliary_power", "aggressiveness")
+"""The condition columns passed to the batch kernel as vehicle fields."""
 LATE_MARGIN = 60.0
 """s: a trip is late when its simulated running time exceeds the scheduled one by more than
 one minute (the granularity of most timetables; TCQSM 3rd ed. counts "on time" within 0-5 min)."""
@@ -36,7 +37,7 @@ def run_trips(
     study: Study, vehicle: str, trips: tuple[int, ...], cond: pd.DataFrame
 ) -> pd.DataFrame:
     """The rows of ``trips`` (indices) with ``vehicle`` under the conditions ``cond``."""
-    varied = {k: cond[k].to_numpy() for k in _VARIED if k in cond}
+    varied = {k: cond[k].to_numpy() for k in VARIED if k in cond}
     frames = []
     for i in trips:
         trip = study.trips[i]
@@ -71,10 +72,16 @@ def _labels(study: Study, trip: GtfsTrip | Route, vehicle: str, cond: pd.DataFra
     return pd.concat([df, renamed.reset_index(drop=True)], axis=1)
 
 
+def late_of(running: Any, scheduled: Any, margin: float = LATE_MARGIN) -> Any:
+    """True where the running time (s) exceeds the scheduled one (s) by more than ``margin``
+    (s); False where no schedule is known (NaN)."""
+    return running > scheduled + margin
+
+
 def run_chunk(study: Study, chunk: Chunk) -> pd.DataFrame:
     """The rows of one chunk, with ``late`` (running time beyond schedule + margin)."""
     df = run_trips(study, chunk.vehicle, chunk.trips, study.conditions)
-    df["late"] = df["running_time_s"] > df["scheduled_running_time_s"] + LATE_MARGIN
+    df["late"] = late_of(df["running_time_s"], df["scheduled_running_time_s"])
     return df
 
 

@@ -71,6 +71,9 @@ def open_store(out: Path, study: Study) -> list[Chunk]:
         "fingerprint": study.fingerprint,
         "chunks": len(study.chunks),
         "simulations": study.simulations,
+        # the study itself, so that ``tractive study report DIR`` can reread its feed
+        "spec": study.spec.model_dump(mode="json"),
+        "folder": None if study.folder is None else str(study.folder),
     }
     if man.exists():
         old = json.loads(man.read_text(encoding="utf-8"))
@@ -98,14 +101,20 @@ def finish_store(out: Path, study: Study) -> dict[str, Any]:
     return info
 
 
+def check_store(out: str | Path) -> Path:
+    """``out`` as a Path when it is a results store (it has a manifest), else a ParameterError."""
+    folder = Path(out)
+    if not (folder / MANIFEST).exists():
+        raise ParameterError("dir", f"{folder} is not a results store (no {MANIFEST})")
+    return folder
+
+
 def query(out: str | Path, sql: str) -> pd.DataFrame:
     """Run ``sql`` with DuckDB on the results of a store: the view ``results`` holds every
     part (``SELECT vehicle, avg(tank_energy_kwh) FROM results GROUP BY vehicle``)."""
     import duckdb
 
-    folder = Path(out)
-    if not (folder / MANIFEST).exists():
-        raise ParameterError("dir", f"{folder} is not a results store (no {MANIFEST})")
+    folder = check_store(out)
     con = duckdb.connect()
     try:
         pattern = str(folder / "study=*" / "**" / "part-*.parquet").replace("'", "''")

@@ -1,0 +1,209 @@
+"""Network outputs (tractive.study.network, tractive.plots.network, ``tractive study report``):
+on a generated feed with exact distances and a known timetable (tractive.gtfs.synthetic), block
+and day sums against independent DuckDB sums of the store's rows, the late flag against the
+hand-computed schedule, the battery share against its closed form, the peak power against the
+power limit, bad options as one-line errors (exit code 2)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from tractive.cli import main
+from tractive.errors import ParameterError
+from tractive.gtfs.synthetic import write_feed
+from tractive.physics.vehicle import load_vehicle
+from tractive.study import open_study, query, run
+from tractive.study.network import (
+    block_table,
+    network_report,
+    study_of_store,
+    trip_table,
+    usable_energy,
+)
+
+SPEED = 40.0 / 3.6  # m/s between stops in the timetable
+LEG, SPACING, DWELL = 2000.0, 400.0, 20.0
+STUDY = """name = "net"
+vehicles = ["bev-car", "electric-bus"]
+dt = "0.5 s"
+[feed]
+path = "feed"
+[conditions]
+passengers = [1, 4]
+"""
+
+
+@pytest.fixture(scope="module")
+def store(tmp_path_factory):
+    """A run store: 2 lines x 2 directions x 3 trips; line L1 is one block of its 6 trips, L2
+    has blocks L2-B0, L2-B1 (out and back) and two trips without block_id."""
+    folder = tmp_path_factory.mktemp("net")
+    feed = write_feed(folder / "feed", lines=2, trips_per_direction=3, leg=LEG,
+                      stop_spacing=SPACING, speed=SPEED, dwell=DWELL)  # fmt: skip
+    trips = pd.read_csv(feed / "trips.txt", dtype=str)
+    trips.loc[trips.route_id == "L1", "block_id"] = "L1-all"
+    trips.loc[trips.block_id == "L2-B2", "block_id"] = ""
+    trips.to_csv(feed / "trips.txt", index=False)
+    (folder / "net.toml").write_text(STUDY)
+    run(open_study(folder / "net.toml"), folder / "out")
+    return folder / "out"
+
+
+@pytest.fixture(scope="module")
+def report(store):
+    return network_report(store)
+
+
+def test_block_sums_equal_the_sum_of_trip_rows(store, report):
+    sql = """SELECT vehicle, condition, block_id, count(*) AS n, sum(tank_energy_kwh) AS e,
+             sum(distance_m) / 1000 AS km FROM results WHERE block_id <> ''
+             GROUP BY ALL"""
+    ref = query(store, sql)
+    b = report.blocks.merge(ref, on=["vehicle", "condition", "block_id"])
+    assert len(b) == 2 * 2 * 3  # vehicles x conditions x named blocks
+    np.testing.assert_allclose(b.energy_kwh, b.e, rtol=1e-12)
+    np.testing.assert_allclose(b.distance_km, b.km, rtol=1e-12)
+    assert (b.trips == b.n).all()
+    one = report.blocks.query("block_id == 'L1-all'").iloc[0]
+    assert one.trips == 6 and one.trip_ids.split() == sorted(
+        one.trip_ids.split(), key=lambda t: (int(t[-1]), t[3])
+    )  # in order of departure: out T0, back T0, out T1, ...
+    own = report.blocks[report.blocks.block_source == "trip"]
+    assert set(own.block_id) == {"L2-0-T2", "L2-1-T2"} and (own.trips == 1).all()
+    assert any("single trips without block_id" in n for n in report.notes)
+
+
+def test_max_draw_follows_the_trips_in_order():
+    """A trip that gives energy back (downhill) lowers the draw: the battery must cover the
+    largest cumulative draw at a trip's end, not the sum."""
+    rows = []
+    for block, draws in (("A", [2.0, -1.0, 3.0]), ("B", [1.0, -2.0, 3.0])):
+        for k, d in enumerate(draws):
+            rows.append({"vehicle": "v", "condition": 0, "service_id": "S", "block_id": block,
+                         "trip_id": f"{block}{k}", "departure_s": 100.0 * (3 - k),  # reversed
+                         "arrival_s": 100.0 * (3 - k) + 50, "distance_km": 1.0,
+                         "energy_kwh": d, "wall_energy_kwh": np.nan, "fuel_l": np.nan,
+                         "battery_draw_kwh": d, "running_time_s": 50.0,
+                         "scheduled_running_time_s": 50.0, "late": False})  # fmt: skip
+    b = block_table(pd.DataFrame(rows)).set_index("block_id")
+    # in departure order A runs 3, -1, 2 (cumulative 3, 2, 4: the sum) and B runs 3, -2, 1
+    # (cumulative 3, 1, 2: the battery must hold 3, more than the sum 2)
+    assert b.loc["A", "energy_kwh"] == 4.0 and b.loc["A", "max_draw_kwh"] == 4.0
+    assert b.loc["B", "energy_kwh"] == 2.0 and b.loc["B", "max_draw_kwh"] == 3.0
+    assert b.loc["A", "trip_ids"] == "A2 A1 A0"
+
+
+def test_late_flag_against_the_hand_computed_schedule(store):
+    rows = query(store, "SELECT * FROM results")
+    # 11 stops 400 m apart on 2 x 2000 m at 40 km/h, 9 intermediate dwells of 20 s
+    scheduled = 2 * LEG / SPEED + 9 * DWELL
+    assert scheduled == 540.0
+    np.testing.assert_allclose(rows.scheduled_running_time_s, scheduled, atol=0.5)
+    flips = set()
+    for margin in (0.0, 10.0, 60.0, 120.0):
+        t = trip_table(rows, late=margin)
+        expected = t.running_time_s - 540.0 > margin
+        assert (t.late == expected).all()
+        np.testing.assert_allclose(t.delay_s, t.running_time_s - 540.0, atol=0.5)
+        flips.add(int(t.late.sum()))
+    assert len(flips) > 1  # the margins split the trips: the flag is not constant
+
+
+def test_per_day_totals(store, report):
+    ref = query(store, "SELECT vehicle, condition, service_id, count(*) AS n, "
+                       "sum(tank_energy_kwh) AS e FROM results GROUP BY ALL")  # fmt: skip
+    d = report.days.merge(ref, on=["vehicle", "condition", "service_id"])
+    assert len(d) == 4 and (d.trips == 12).all() and (d.trips == d.n).all()
+    assert (d.blocks == 5).all()  # L1-all, L2-B0, L2-B1 and two trips on their own
+    np.testing.assert_allclose(d.energy_kwh, d.e, rtol=1e-12)
+    by_blocks = report.blocks.groupby(["vehicle", "condition"]).energy_kwh.sum()
+    np.testing.assert_allclose(d.set_index(["vehicle", "condition"]).energy_kwh, by_blocks)
+
+
+def test_battery_share_closed_form(store):
+    """Trips of both lines and directions have the same geometry, so every trip draws about the
+    same energy e; the blocks draw 6e, 2e, 2e, e, e. A battery of 3e runs 4 of the 5 blocks,
+    1.5e runs 2, 7e all of them, e/2 none."""
+    base = network_report(store)
+    for _, t in base.trips.groupby(["vehicle", "condition"]):
+        e = t.battery_draw_kwh.to_numpy()
+        assert e.std() < 0.05 * e.mean()
+    for veh, t in base.trips.groupby("vehicle"):
+        e = t.battery_draw_kwh.mean() * 3.6e6  # J
+        for factor, share in ((3.0, 0.8), (1.5, 0.4), (7.0, 1.0), (0.5, 0.0)):
+            rep = network_report(store, battery=factor * e)
+            assert len(rep.battery) == 4  # both vehicles are electric, two conditions each
+            b = rep.battery[rep.battery.vehicle == veh]
+            np.testing.assert_allclose(b.feasible_share, share)
+            assert (b.blocks == 5).all() and (b.feasible_blocks == round(5 * share)).all()
+
+
+def test_usable_energy_of_the_vehicle_battery():
+    car = load_vehicle("bev-car")
+    assert car.battery is not None
+    assert usable_energy(car) == car.battery.capacity * car.battery.initial_soc
+    assert usable_energy(car, 1e8) == 1e8  # an explicit usable energy wins
+    assert np.isnan(usable_energy(load_vehicle("electric-bus")))  # no battery model
+    assert np.isnan(usable_energy(load_vehicle("petrol-car"), 1e8))  # not electric
+
+
+def test_routes_energy_spread_and_peak_power(report):
+    r = report.routes
+    assert set(r.route_id) == {"L1", "L2"} and (r.trips == 6).all()
+    assert (r.energy_kwh_per_km_min <= r.energy_kwh_per_km_mean).all()
+    assert (r.energy_kwh_per_km_mean <= r.energy_kwh_per_km_max).all()
+    bus = load_vehicle("electric-bus")
+    # accelerating at 1.2 m/s² to 50 km/h needs more than 200 kW: the power limit binds and
+    # the peak at the wheel is ηT·Pmax
+    peak = r[r.vehicle == "electric-bus"].peak_traction_power_kw
+    np.testing.assert_allclose(peak, bus.transmission_efficiency * bus.max_power / 1e3, rtol=1e-9)
+    car = r[r.vehicle == "bev-car"]
+    assert (car.peak_battery_power_kw > car.peak_traction_power_kw).all()  # drive losses
+
+
+def test_store_records_its_study(store):
+    s = study_of_store(store)
+    assert s is not None and s.spec.name == "net"
+    assert s.fingerprint == json.loads((store / "manifest.json").read_text())["fingerprint"]
+
+
+def test_bad_options_are_one_line_errors(store, tmp_path, capsys):
+    with pytest.raises(ParameterError, match=r"^late: .*\[0, 86400\] s"):
+        network_report(store, late=-1.0)
+    with pytest.raises(ParameterError, match=r"^battery: "):
+        network_report(store, battery=0.0)
+    for args in (["--late", "-1"], ["--battery", "0 kWh"], ["--late", "5 kg"]):
+        with pytest.raises(SystemExit) as exc:
+            main(["study", "report", str(store), "--out", str(tmp_path / "r"), *args])
+        err = capsys.readouterr().err.strip()
+        assert exc.value.code == 2 and err.startswith("error: ") and "\n" not in err
+    with pytest.raises(SystemExit) as exc:
+        main(["study", "report", str(tmp_path)])
+    assert exc.value.code == 2 and "not a results store" in capsys.readouterr().err
+
+
+def test_cli_report_tables_and_plots(store, tmp_path, capsys):
+    out = tmp_path / "rep"
+    with pytest.raises(SystemExit) as exc:
+        main(["study", "report", str(store), "--late", "1.5", "--battery", "5 kWh",
+              "--out", str(out), "--json"])  # fmt: skip
+    assert exc.value.code == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["late_margin_s"] == 90.0 and info["usable_energy_kwh"]["bev-car"] == 5.0
+    assert {r["route_id"] for r in info["routes"]} == {"L1", "L2"}
+    for name in ("trips", "blocks", "days", "routes", "battery", "route_day"):
+        assert (out / f"{name}.csv").exists() and (out / f"{name}.parquet").exists()
+    pd.testing.assert_frame_equal(
+        pd.read_parquet(out / "blocks.parquet"), pd.read_csv(out / "blocks.csv"),
+        check_dtype=False, check_exact=False,
+    )  # fmt: skip
+    for png in ("energy_per_km.png", "route-L1.png", "route-L2.png"):
+        assert (out / png).read_bytes()[:4] == b"\x89PNG"
+    with pytest.raises(SystemExit) as exc:
+        main(["study", "report", str(store), "--out", str(out)])
+    text = capsys.readouterr().out
+    assert exc.value.code == 0 and "kWh/km" in text and "traction" in text and "[kW]" in text
