@@ -207,3 +207,16 @@ def test_cli_report_tables_and_plots(store, tmp_path, capsys):
         main(["study", "report", str(store), "--out", str(out)])
     text = capsys.readouterr().out
     assert exc.value.code == 0 and "kWh/km" in text and "traction" in text and "[kW]" in text
+
+
+def test_docs_example_runs(tmp_path, monkeypatch):
+    """The Python example of docs/gtfs.md, "Network outputs", runs as written."""
+    import re
+    from pathlib import Path
+
+    monkeypatch.chdir(tmp_path)
+    text = (Path(__file__).resolve().parents[1] / "docs" / "gtfs.md").read_text(encoding="utf-8")
+    section = text[text.index("## Network outputs") :]
+    code = re.findall(r"```python\n(.*?)```", section, re.S)[0]
+    exec(compile(code, "docs/gtfs.md", "exec"), {"__name__": "docs"})
+    assert (tmp_path / "net" / "report" / "route-L1.png").exists()
