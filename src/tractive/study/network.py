@@ -86,9 +86,17 @@ def check_battery(battery: float | None) -> float | None:
     return float(check_range(battery, "battery", low=0.0, low_open=True, high=1e12, unit="J"))
 
 
+_ROW_COLUMNS = (*_TRIP_KEYS, *CONDITION_COLUMNS, "departure_s", "scheduled_running_time_s",
+                "status", "distance_m", "tank_energy_kwh", "wall_energy_kwh", "fuel_l",
+                "cell_energy_kwh", "running_time_s")  # fmt: skip
+
+
 def load_rows(out: str | Path) -> pd.DataFrame:
-    """Every simulation row of a results store."""
-    return query(out, "SELECT * FROM results")
+    """The columns of every simulation row of a results store that the tables use (a million
+    rows of all 60-odd columns would take half a GB)."""
+    have = set(query(out, "SELECT * FROM results LIMIT 0").columns)
+    cols = ", ".join(f'"{c}"' for c in _ROW_COLUMNS if c in have)
+    return query(out, f"SELECT {cols} FROM results")
 
 
 def trip_table(
@@ -102,6 +110,8 @@ def trip_table(
     ``late`` s (:func:`tractive.study.run.late_of`)."""
     late = check_late(late)
     vehicles = vehicles or {}
+    electric = {v: _electric(vehicles.get(v)) for v in rows["vehicle"].unique()}
+    model = {v: _battery_model(vehicles.get(v)) for v in electric}
     df = rows.sort_values(["vehicle", "condition", "departure_s", "trip_id"], kind="stable")
     out = df[[c for c in (*_TRIP_KEYS, *CONDITION_COLUMNS) if c in df]].copy()
     out["departure_s"] = df["departure_s"]
@@ -113,11 +123,10 @@ def trip_table(
     out["fuel_l"] = df["fuel_l"] if "fuel_l" in df else np.nan
     out["energy_kwh_per_km"] = out["energy_kwh"] / out["distance_km"]
     cells = df["cell_energy_kwh"] if "cell_energy_kwh" in df else 0.0 * df["tank_energy_kwh"]
-    model = df["vehicle"].map(lambda v: _battery_model(vehicles.get(v)))
-    electric = df["vehicle"].map(lambda v: _electric(vehicles.get(v)))
-    out["battery_draw_kwh"] = np.where(
-        model, cells, np.where(electric, df["tank_energy_kwh"], np.nan)
-    )
+    is_model = df["vehicle"].map(model).to_numpy(dtype=bool)
+    is_electric = df["vehicle"].map(electric).to_numpy(dtype=bool)
+    tank = df["tank_energy_kwh"].to_numpy()
+    out["battery_draw_kwh"] = np.where(is_model, cells, np.where(is_electric, tank, np.nan))
     out["running_time_s"] = df["running_time_s"]
     out["scheduled_running_time_s"] = df["scheduled_running_time_s"]
     out["delay_s"] = df["running_time_s"] - df["scheduled_running_time_s"]
