@@ -8,7 +8,8 @@ simulations per second of:
 
 1. raw ``simulate_many``: the same trips x conditions through the batch kernel alone (no labels,
    no store), all cores in process;
-2. the in-process study (``tractive.study.run``: labels, Parquet parts);
+2. the in-process study (``tractive.study.run``: labels, Parquet parts), then the network
+   report of its store (``tractive.study.network.network_report``: every table, rows per s);
 3. the study on a LocalCluster of ``--workers`` processes, NUMBA_NUM_THREADS = cores // workers
    (the default of ``--local-cluster``), without the cluster's start-up (printed apart);
 4. the same with ``--workers`` x 2 numba threads (oversubscribed, for comparison), run through
@@ -18,7 +19,7 @@ and each time over the raw time (goal of issue 12: LocalCluster within 1.5x of r
 overhead per task of the study on the cluster ((elapsed - raw elapsed) / tasks) and the round
 trip of an empty Dask task on the cluster (submit, run, result).
 
-Run: python benchmarks/study.py [--lines 5] [--trips 10] [--dt 1.0] [--workers 2]
+Run: python benchmarks/study.py [--lines 5] [--trips 10] [--dt 1.0] [--workers 2] [--no-cluster]
 (under ``flock -x /tmp/bench.lock`` on the shared machine). About 2 minutes at the defaults.
 """
 
@@ -34,6 +35,7 @@ from tractive.drive.batch import simulate_many
 from tractive.gtfs.synthetic import write_feed
 from tractive.study import open_study, run
 from tractive.study.cluster import numba_threads_per_worker
+from tractive.study.network import network_report
 
 AUXILIARY = (
     'auxiliary = [{temperature = -10, power = "24 kW"}, {temperature = 20, power = "6 kW"}]\n'
@@ -62,6 +64,7 @@ def main() -> None:
     ap.add_argument("--leg", type=float, default=1000.0, help="m of each leg (trip = 2 legs)")
     ap.add_argument("--dt", type=float, default=1.0)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--no-cluster", action="store_true", help="skip the Dask runs (3 and 4)")
     args = ap.parse_args()
 
     from distributed import Client, LocalCluster
@@ -95,6 +98,15 @@ def main() -> None:
 
         info = run(study, folder / "inproc")
         rows.append(("study in process", info["elapsed_s"], None))
+        t0 = time.perf_counter()
+        rep = network_report(folder / "inproc")
+        el = time.perf_counter() - t0
+        print(f"network report of the in-process store: {len(rep.trips):,} rows, "
+              f"{len(rep.blocks):,} block rows in {el:.2f} s ({len(rep.trips) / el:,.0f} rows/s; "
+              f"{'; '.join(rep.notes)})")  # fmt: skip
+        if args.no_cluster:
+            _table(rows, n, raw)
+            return
 
         info = run(study, folder / "local", local_cluster=args.workers)
         threads = numba_threads_per_worker(args.workers)
@@ -121,10 +133,7 @@ def main() -> None:
                     client.submit(_noop, i, pure=False).result()
                 round_trip = (time.perf_counter() - t0) / 200
 
-    print(f"{'mode':58s} {'time s':>8s} {'sims/s':>10s} {'x raw':>8s} {'start s':>8s}")
-    for label, el, start in rows:
-        s = "" if start is None else f"{start:8.2f}"
-        print(f"{label:58s} {el:8.2f} {n / el:10,.0f} {el / raw:8.2f} {s}")
+    _table(rows, n, raw)
     print(
         f"study on the LocalCluster, overhead per task vs raw: "
         f"{(local_elapsed - raw) / tasks * 1e3:.1f} ms ({n // tasks:,} simulations per task, "
@@ -132,6 +141,13 @@ def main() -> None:
         f"{round_trip * 1e3:.2f} ms; goal LocalCluster within 1.5x of raw: "
         f"{'PASS' if local_elapsed <= 1.5 * raw else 'FAIL'}"
     )
+
+
+def _table(rows: list, n: int, raw: float) -> None:
+    print(f"{'mode':58s} {'time s':>8s} {'sims/s':>10s} {'x raw':>8s} {'start s':>8s}")
+    for label, el, start in rows:
+        s = "" if start is None else f"{start:8.2f}"
+        print(f"{label:58s} {el:8.2f} {n / el:10,.0f} {el / raw:8.2f} {s}")
 
 
 if __name__ == "__main__":

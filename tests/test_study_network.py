@@ -88,13 +88,15 @@ def test_max_draw_follows_the_trips_in_order():
                          "arrival_s": 100.0 * (3 - k) + 50, "distance_km": 1.0,
                          "energy_kwh": d, "wall_energy_kwh": np.nan, "fuel_l": np.nan,
                          "battery_draw_kwh": d, "running_time_s": 50.0,
-                         "scheduled_running_time_s": 50.0, "late": False})  # fmt: skip
+                         "scheduled_running_time_s": 50.0, "late": False,
+                         "status": "stalled" if (block, k) == ("A", 1) else "ok"})  # fmt: skip
     b = block_table(pd.DataFrame(rows)).set_index("block_id")
     # in departure order A runs 3, -1, 2 (cumulative 3, 2, 4: the sum) and B runs 3, -2, 1
     # (cumulative 3, 1, 2: the battery must hold 3, more than the sum 2)
     assert b.loc["A", "energy_kwh"] == 4.0 and b.loc["A", "max_draw_kwh"] == 4.0
     assert b.loc["B", "energy_kwh"] == 2.0 and b.loc["B", "max_draw_kwh"] == 3.0
     assert b.loc["A", "trip_ids"] == "A2 A1 A0"
+    assert b.loc["A", "trips_not_ok"] == 1 and b.loc["B", "trips_not_ok"] == 0
 
 
 def test_late_flag_against_the_hand_computed_schedule(store):
@@ -220,3 +222,17 @@ def test_docs_example_runs(tmp_path, monkeypatch):
     code = re.findall(r"```python\n(.*?)```", section, re.S)[0]
     exec(compile(code, "docs/gtfs.md", "exec"), {"__name__": "docs"})
     assert (tmp_path / "net" / "report" / "route-L1.png").exists()
+
+
+def test_store_of_an_earlier_version_gains_its_study(store, tmp_path):
+    import shutil
+
+    old = tmp_path / "old"
+    shutil.copytree(store, old)
+    man = json.loads((old / "manifest.json").read_text())
+    del man["spec"], man["folder"]
+    (old / "manifest.json").write_text(json.dumps(man))
+    assert study_of_store(old) is None
+    assert any("peak power: the study is not known" in n for n in network_report(old).notes)
+    info = run(open_study(store.parent / "net.toml"), old)  # resume: nothing left to run
+    assert info["chunks_run"] == 0 and study_of_store(old) is not None

@@ -157,12 +157,13 @@ def _blocks_of(trips: pd.DataFrame) -> pd.DataFrame:
 def block_table(trips: pd.DataFrame) -> pd.DataFrame:
     """One row per block, vehicle and condition: its trips in order of departure (``trip_ids``,
     space-separated), first departure and last arrival (s of the service day), the sums of
-    :data:`_SUMS`, late trips, and ``max_draw_kwh``: the largest cumulative battery draw at the
-    end of a trip of the block (the sum, unless a later trip gives energy back)."""
+    :data:`_SUMS`, late trips, trips whose run did not end ``ok`` (``trips_not_ok``) and
+    ``max_draw_kwh``: the largest cumulative battery draw at the end of a trip of the block
+    (the sum, unless a later trip gives energy back)."""
     t = _blocks_of(trips).sort_values(["departure_s", "trip_id"], kind="stable")
     keys = ["vehicle", "condition", "service_id", "block", "block_source"]
     cum = t.groupby(keys, sort=False)["battery_draw_kwh"].cumsum()
-    t = t.assign(_cum=cum.where(t["battery_draw_kwh"].notna()))
+    t = t.assign(_cum=cum.where(t["battery_draw_kwh"].notna()), _not_ok=_not_ok(t))
     g = t.groupby(keys, sort=True)
     out = g[list(_SUMS)].sum(min_count=1)
     out.insert(0, "trips", g.size())
@@ -171,6 +172,7 @@ def block_table(trips: pd.DataFrame) -> pd.DataFrame:
     out.insert(3, "last_arrival_s", g["arrival_s"].max())
     out["energy_kwh_per_km"] = out["energy_kwh"] / out["distance_km"]
     out["late_trips"] = g["late"].sum().astype(int)
+    out["trips_not_ok"] = g["_not_ok"].sum().astype(int)
     out["max_draw_kwh"] = g["_cum"].max().clip(lower=0.0)
     cond = [c for c in CONDITION_COLUMNS if c in t]
     out = out.join(g[cond].first()) if cond else out
@@ -180,7 +182,7 @@ def block_table(trips: pd.DataFrame) -> pd.DataFrame:
 def day_table(trips: pd.DataFrame) -> pd.DataFrame:
     """One row per service day (``service_id``), vehicle and condition: trips, blocks and the
     sums of the day's trips (distance, energy, wall energy, fuel, battery draw), late trips."""
-    t = _blocks_of(trips)
+    t = _blocks_of(trips).assign(_not_ok=lambda d: _not_ok(d))
     g = t.groupby(["vehicle", "condition", "service_id"], sort=True)
     out = g[["distance_km", "energy_kwh", "wall_energy_kwh", "fuel_l", "battery_draw_kwh"]].sum(
         min_count=1
@@ -189,9 +191,18 @@ def day_table(trips: pd.DataFrame) -> pd.DataFrame:
     out.insert(1, "blocks", g["block"].nunique())
     out["energy_kwh_per_km"] = out["energy_kwh"] / out["distance_km"]
     out["late_trips"] = g["late"].sum().astype(int)
+    out["trips_not_ok"] = g["_not_ok"].sum().astype(int)
     cond = [c for c in CONDITION_COLUMNS if c in t]
     out = out.join(g[cond].first()) if cond else out
     return out.reset_index()
+
+
+def _not_ok(trips: pd.DataFrame) -> pd.Series:
+    """True for a trip whose run did not end ``ok`` (stalled, timeout, overran stop): its
+    energy covers only the part driven."""
+    if "status" not in trips:
+        return pd.Series(False, index=trips.index)
+    return trips["status"].astype(str) != "ok"
 
 
 def route_day_table(trips: pd.DataFrame) -> pd.DataFrame:
@@ -337,6 +348,10 @@ def network_report(
         else:
             trips = trips.merge(peak, on=["trip_id", "vehicle", "condition"], how="left")
     blocks = block_table(trips)
+    n_bad = int(_not_ok(trips).sum())
+    if n_bad:
+        notes.append(f"{n_bad} trip simulations did not end ok (status): their energy covers "
+                     "only the part driven (blocks: trips_not_ok)")  # fmt: skip
     n_own = int((blocks["block_source"] == "trip").sum())
     if n_own:
         notes.append(f"{n_own} of {len(blocks)} block rows are single trips without block_id")

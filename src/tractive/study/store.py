@@ -83,6 +83,9 @@ def open_store(out: Path, study: Study) -> list[Chunk]:
                 f"{out} holds results of another study or of changed inputs "
                 f"({old.get('study')}, {old.get('fingerprint')}); choose another --out",
             )
+        if "spec" not in old:  # a store of an earlier version: record the study now
+            write_atomic(man, lambda p: p.write_text(json.dumps(old | info, indent=2),
+                                                     encoding="utf-8"))  # fmt: skip
     else:
         write_atomic(man, lambda p: p.write_text(json.dumps(info, indent=2), encoding="utf-8"))
     return [c for c in study.chunks if not part_path(out, study, c).exists()]
