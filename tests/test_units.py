@@ -170,3 +170,29 @@ def test_angles_are_not_taken_as_grades():
 def test_errors_are_requoted_for_veh_units_too():
     err = ParameterError("density", "must be >= 0 veh/m (got -0.001)")
     assert str(in_unit(err, "1/m", "veh/km")) == "density: must be >= 0 veh/km (got -1 veh/km)"
+
+
+def test_same_inputs_takes_the_parameters_of_its_base():
+    """A function derived with same_inputs shows its base's signature and units, fills in the
+    defaults, converts units and refuses what the base's signature refuses."""
+    import inspect
+
+    from tractive.units import quantities, same_inputs
+
+    @quantities("line_speed", "train_length")
+    def base(line_speed: float, train_length: float, aspects: int = 3) -> float:
+        return line_speed
+
+    @same_inputs(base)
+    def derived(v: float, lt: float, n: int) -> tuple[float, float, int]:
+        return v, lt, n
+
+    assert inspect.signature(derived).parameters == inspect.signature(base).parameters
+    assert derived.__tractive_units__ == base.__tractive_units__  # type: ignore[attr-defined]
+    assert derived(10.0, 100.0) == (10.0, 100.0, 3)
+    assert derived(10.0, 100.0, 4) == (10.0, 100.0, 4)
+    assert derived("36 km/h", train_length="0.1 km", aspects=5) == pytest.approx((10.0, 100.0, 5))
+    with pytest.raises(TypeError):
+        derived(10.0)
+    with pytest.raises(TypeError):
+        derived(10.0, 100.0, 3, 4)  # type: ignore[call-arg]

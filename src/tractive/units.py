@@ -25,7 +25,7 @@ import numbers
 import re
 from collections.abc import Callable
 from functools import lru_cache
-from typing import Any, TypeVar
+from typing import Any, ParamSpec, TypeVar
 
 import numpy as np
 import pint
@@ -33,6 +33,8 @@ import pint
 from tractive.errors import ParameterError
 
 F = TypeVar("F", bound=Callable[..., Any])
+P = ParamSpec("P")
+R = TypeVar("R")
 
 
 @lru_cache(maxsize=1)
@@ -308,6 +310,41 @@ def quantities(*names: str, **units: str) -> Callable[[F], F]:
 
         wrapper.__tractive_units__ = dict(units)  # type: ignore[attr-defined]
         return wrapper  # type: ignore[return-value]
+
+    return deco
+
+
+def same_inputs(base: Callable[P, Any]) -> Callable[[Callable[..., R]], Callable[P, R]]:
+    """Decorator: a public function that takes exactly the parameters of ``base`` (names, order,
+    defaults, units of :func:`quantities`), written once, in ``base``'s signature.
+
+    For the functions of one model that differ only in what they return (the fixed-block
+    headway distance, headway and capacity; the exact and the printed safe distance): the
+    decorated function receives the arguments bound to ``base``'s signature, defaults filled
+    in, positionally and in SI (so its body may name them by the model's symbols), and
+    ``inspect.signature``, ``help()`` and type checkers show ``base``'s parameters.
+    """
+    sig = inspect.signature(base)
+    units = dict(getattr(base, "__tractive_units__", {}))
+    params = list(sig.parameters.values())
+    # fast path (no binding): all arguments given by position, the defaults of the rest appended
+    plain = all(p.kind is p.POSITIONAL_OR_KEYWORD for p in params)
+    defaults = tuple(p.default for p in params)
+    required = sum(p.default is p.empty for p in params)
+
+    def deco(fn: Callable[..., R]) -> Callable[P, R]:
+        @functools.wraps(fn)
+        def bound(*args: Any, **kwargs: Any) -> R:
+            if plain and not kwargs and required <= len(args) <= len(params):
+                return fn(*args, *defaults[len(args) :])
+            call = sig.bind(*args, **kwargs)
+            call.apply_defaults()
+            return fn(*call.args, **call.kwargs)
+
+        returns = inspect.signature(fn).return_annotation
+        bound.__signature__ = sig.replace(return_annotation=returns)  # type: ignore[attr-defined]
+        del bound.__wrapped__  # the signature is base's, not fn's positional names
+        return quantities(**units)(bound)
 
     return deco
 

@@ -17,7 +17,7 @@ from tractive._checks import check_range, float_or_array
 from tractive.errors import ParameterError
 from tractive.traffic.capacity import SpacingCapacity
 from tractive.traffic.spacing import stopping_distance
-from tractive.units import quantities
+from tractive.units import quantities, same_inputs
 
 ArrayLike = Any
 
@@ -57,39 +57,19 @@ def fixed_block_headway_distance(
     return sighting_margin + train_length + (aspects - 1) * np.asarray(lb)
 
 
-@quantities("line_speed", "emergency_deceleration", "train_length", "sighting_margin")
-def fixed_block_headway(
-    line_speed: ArrayLike,
-    emergency_deceleration: float,
-    train_length: float,
-    sighting_margin: float = 150.0,
-    aspects: int = 3,
-) -> Any:
-    """Minimum headway TH = DH/vmax, s (seed §2.5.5)."""
-    v = check_range(line_speed, "line_speed", low=0.0, low_open=True, unit="m/s")
-    th = (
-        fixed_block_headway_distance(
-            v, emergency_deceleration, train_length, sighting_margin, aspects
-        )
-        / v
-    )
-    return float_or_array(th)
+@same_inputs(fixed_block_headway_distance)
+def fixed_block_headway(v: ArrayLike, *rest: Any) -> Any:
+    """Minimum headway TH = DH/vmax, s (seed §2.5.5); the parameters of
+    :func:`fixed_block_headway_distance`."""
+    v = check_range(v, "line_speed", low=0.0, low_open=True, unit="m/s")
+    return float_or_array(fixed_block_headway_distance(v, *rest) / v)
 
 
-@quantities("line_speed", "emergency_deceleration", "train_length", "sighting_margin")
-def fixed_block_capacity(
-    line_speed: ArrayLike,
-    emergency_deceleration: float,
-    train_length: float,
-    sighting_margin: float = 150.0,
-    aspects: int = 3,
-) -> Any:
-    """Line capacity Q = 1/TH = vmax/(LE + LT + 2·LB(vmax)), trains/s (seed §2.5.5)."""
-    return 1.0 / np.asarray(
-        fixed_block_headway(
-            line_speed, emergency_deceleration, train_length, sighting_margin, aspects
-        )
-    )
+@same_inputs(fixed_block_headway_distance)
+def fixed_block_capacity(*inputs: Any) -> Any:
+    """Line capacity Q = 1/TH = vmax/(LE + LT + 2·LB(vmax)), trains/s (seed §2.5.5); the
+    parameters of :func:`fixed_block_headway_distance`."""
+    return 1.0 / np.asarray(fixed_block_headway(*inputs))
 
 
 @quantities("emergency_deceleration", "train_length", "sighting_margin")

@@ -17,7 +17,7 @@ import numpy as np
 
 from tractive._checks import check_range, float_or_array
 from tractive._jit import jit_for
-from tractive.units import quantities
+from tractive.units import quantities, same_inputs
 
 njit, _ = jit_for(__name__)
 
@@ -42,28 +42,6 @@ def stopping_distance(speed: ArrayLike, deceleration: ArrayLike, delay: ArrayLik
     with np.errstate(divide="ignore"):
         brake = np.where(np.isinf(a), 0.0, v * v / (2.0 * a))
     return np.asarray(delay, dtype=float) * v + brake
-
-
-@quantities(
-    "v_follower", "v_leader", "reaction_time", "emergency_deceleration", "failure_deceleration"
-)
-def safe_distance_seed(
-    v_follower: ArrayLike,
-    v_leader: ArrayLike,
-    reaction_time: ArrayLike,
-    emergency_deceleration: ArrayLike,
-    failure_deceleration: ArrayLike,
-) -> Any:
-    """The printed minimum safe distance criterion, seed Eq. 2.6, m:
-
-    dS(v2, v1) = TE·v2 + v2²/(2·aE) − v1²/(2·aF)   (v2 follower, v1 leader; aF = inf allowed).
-
-    It compares the stopping points of both vehicles; it can be negative. :func:`safe_distance`
-    is the gap to keep (never negative, and also safe when aF < aE).
-    """
-    return stopping_distance(v_follower, emergency_deceleration, reaction_time) - stopping_distance(
-        v_leader, failure_deceleration
-    )
 
 
 @njit(cache=True)
@@ -151,6 +129,21 @@ def safe_distance(
     flat = [np.ascontiguousarray(a, dtype=float).ravel() for a in arrays]
     best = _worst_case_gaps(*flat).reshape(shape)
     return float_or_array(best)
+
+
+@same_inputs(safe_distance)
+def safe_distance_seed(
+    v2: ArrayLike, v1: ArrayLike, te: ArrayLike, ae: ArrayLike, af: ArrayLike
+) -> Any:
+    """The printed minimum safe distance criterion, seed Eq. 2.6, m:
+
+    dS(v2, v1) = TE·v2 + v2²/(2·aE) − v1²/(2·aF)   (v2 follower, v1 leader; aF = inf allowed).
+
+    It compares the stopping points of both vehicles; it can be negative. :func:`safe_distance`
+    is the gap to keep (never negative, and also safe when aF < aE); both take the same
+    parameters.
+    """
+    return stopping_distance(v2, ae, te) - stopping_distance(v1, af)
 
 
 @quantities("v_follower", "v_leader", "comfort_time", "comfort_deceleration")
