@@ -14,9 +14,11 @@ from collections.abc import Callable, Mapping
 from functools import cache
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from tractive.errors import ParameterError, UnknownPresetError
+
+T = TypeVar("T")
 
 _TOML_AT = re.compile(r"\s*\(at line (\d+), column (\d+)\)\s*$")
 _TOML_END = re.compile(r"\s*\(at end of document\)\s*$")
@@ -172,6 +174,14 @@ def preset_toml(kind: str, folder: str, name: str, label: str) -> tuple[dict[str
     key, text = preset_text(kind, folder, name)
     where = f"{label} {key}"
     return parse_toml(text, kind, where), where, text
+
+
+def preset_model(from_dict: Callable[..., T], kind: str, folder: str, name: str, label: str) -> T:
+    """A built-in TOML preset as its model (the one reading of every TOML preset kind):
+    ``from_dict(data, where=, text=)`` of :func:`preset_toml`, so that an error names the preset
+    and the line."""
+    data, where, text = preset_toml(kind, folder, name, label)
+    return from_dict(data, where=where, text=text)
 
 
 def load_spec(

@@ -455,8 +455,7 @@ def preset_names() -> list[str]:
 @cache
 def preset(name: str) -> Vehicle:
     """A built-in vehicle preset by name (see :func:`preset_names`)."""
-    data, where, text = _files.preset_toml("vehicle", "vehicles", name, "preset")
-    return Vehicle.from_dict(data, where=where, text=text)
+    return _files.preset_model(Vehicle.from_dict, "vehicle", "vehicles", name, "preset")
 
 
 def load_vehicle(spec: str | Path | Vehicle) -> Vehicle:
