@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import importlib.util
 import sys
+from collections.abc import Callable
 from functools import cache
 from pathlib import Path
 from types import ModuleType
@@ -21,7 +22,10 @@ from types import ModuleType
 _HERE = Path(__file__).parent
 
 
-def _load(filename: str, name: str) -> ModuleType:
+def _load(filename: str) -> ModuleType:
+    """Execute the kernel file ``filename`` (below ``tractive/``) as the module of its own name
+    with ``_reference`` appended (``physics/step.py``: ``tractive.physics.step_reference``)."""
+    name = "tractive." + filename.removesuffix(".py").replace("/", ".") + "_reference"
     path = _HERE / filename
     spec = importlib.util.spec_from_file_location(name, path)
     assert spec is not None and spec.loader is not None
@@ -31,28 +35,32 @@ def _load(filename: str, name: str) -> ModuleType:
     return module
 
 
-@cache
-def load_step() -> ModuleType:
-    """The uncompiled physics step."""
-    return _load("physics/step.py", "tractive.physics.step_reference")
+def _loader(name: str, filename: str, doc: str) -> Callable[[], ModuleType]:
+    """The public, cached ``load_*`` function ``name`` of one kernel file (one definition for
+    the four helper files instead of four look-alike functions)."""
+
+    def load_file() -> ModuleType:
+        return _load(filename)
+
+    load_file.__name__ = load_file.__qualname__ = name
+    load_file.__doc__ = doc
+    return cache(load_file)
 
 
-@cache
-def load_map() -> ModuleType:
-    """The uncompiled motor-map helpers of the trip kernels."""
-    return _load("drive/_kernel_map.py", "tractive.drive._kernel_map_reference")
-
-
-@cache
-def load_common() -> ModuleType:
-    """The uncompiled helpers of the trip kernels (calling the uncompiled step)."""
-    return _load("drive/_kernel_common.py", "tractive.drive._kernel_common_reference")
-
-
-@cache
-def load_hybrid() -> ModuleType:
-    """The uncompiled hybrid helpers of the trip kernels (calling the uncompiled helpers)."""
-    return _load("drive/_kernel_hybrid.py", "tractive.drive._kernel_hybrid_reference")
+load_step = _loader("load_step", "physics/step.py", "The uncompiled physics step.")
+load_map = _loader(
+    "load_map", "drive/_kernel_map.py", "The uncompiled motor-map helpers of the trip kernels."
+)
+load_common = _loader(
+    "load_common",
+    "drive/_kernel_common.py",
+    "The uncompiled helpers of the trip kernels (calling the uncompiled step).",
+)
+load_hybrid = _loader(
+    "load_hybrid",
+    "drive/_kernel_hybrid.py",
+    "The uncompiled hybrid helpers of the trip kernels (calling the uncompiled helpers).",
+)
 
 
 @cache
@@ -61,8 +69,8 @@ def load() -> ModuleType:
     driver and the cycle follower (and the record constants), like :mod:`tractive.kernel`."""
     from tractive.physics import records
 
-    route = _load("drive/route_kernel.py", "tractive.drive.route_kernel_reference")
-    cycle = _load("drive/cycle_kernel.py", "tractive.drive.cycle_kernel_reference")
+    route = _load("drive/route_kernel.py")
+    cycle = _load("drive/cycle_kernel.py")
     out = ModuleType("tractive.kernel_reference", "The uncompiled trip kernels.")
     for mod in (records, load_step(), load_common(), load_hybrid(), route, cycle):
         out.__dict__.update({k: v for k, v in vars(mod).items() if not k.startswith("__")})
@@ -76,5 +84,5 @@ def load_micro() -> ModuleType:
     ``sys.modules``."""
     load_step()
     for part in ("laws", "bookkeeping"):
-        _load(f"microsim/{part}.py", f"tractive.microsim.{part}_reference")
-    return _load("microsim/kernel.py", "tractive.microsim.kernel_reference")
+        _load(f"microsim/{part}.py")
+    return _load("microsim/kernel.py")
