@@ -43,6 +43,16 @@ MODE_COLUMNS = (
 """The columns of the modes table: (key of ``compare_modes()``, header)."""
 
 
+LOS_ROWS = (
+    ("los", ("density_veh_per_km", "range_veh_per_km", "veh/km"),
+     ("density", "level of service", "LOS range")),
+    ("urban_los", ("speed_ratio", "ratio_range", ""),
+     ("speed / free speed", "urban level of service", "LOS range (share of VF)")),
+)  # fmt: skip
+"""The rows of ``tractive los``, by the level's key in ``los_report``: (the keys of the value and
+of its range, their unit), (the labels of the value, the level and the range)."""
+
+
 @app.command("los")
 @handle_errors
 def los_cmd(
@@ -69,20 +79,14 @@ def los_cmd(
             console.print(frame_table("HCM 2000 levels of service", result["table"]))
         return
     rows: list[tuple[str, Any, str]] = []
-    if "los" in result:
-        lo, hi = result["range_veh_per_km"]
-        rows += [
-            ("density", result["density_veh_per_km"], "veh/km"),
-            ("level of service", result["los"], ""),
-            ("LOS range", f"{lo:g}–{hi:g}", "veh/km"),
-        ]
-    if "urban_los" in result:
-        lo, hi = result["ratio_range"]
-        rows += [
-            ("speed / free speed", result["speed_ratio"], ""),
-            ("urban level of service", result["urban_los"], ""),
-            ("LOS range (share of VF)", f"{lo:g}–{hi:g}", ""),
-        ]
+    for level, (value, bounds, unit), (value_label, level_label, range_label) in LOS_ROWS:
+        if level in result:
+            lo, hi = result[bounds]
+            rows += [
+                (value_label, result[value], unit),
+                (level_label, result[level], ""),
+                (range_label, f"{lo:g}–{hi:g}", unit),
+            ]
     if as_json:
         emit_json(result)
         return
