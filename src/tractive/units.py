@@ -96,6 +96,7 @@ def _from_pint(value: Any, unit: str) -> tuple[float | np.ndarray, str]:
     return (np.asarray(mag, dtype=float) if np.ndim(mag) else float(mag)), f"{q.units:~C}"
 
 
+# Look-alike signature (duplicate check) of plots.capacity.plot_rail_capacity: unrelated.
 def parse_quantity(
     value: Any,
     unit: str,

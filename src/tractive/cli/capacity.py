@@ -73,6 +73,8 @@ def _report(
         console.print(f"wrote {plot}")
 
 
+# The commands look alike (duplicate check): options, qty() of each, the shared report
+# builder, _report; the options and builders differ.
 @plot_command(capacity_app, "spacing")
 def spacing_cmd(
     reaction_time: Annotated[
@@ -108,6 +110,7 @@ def spacing_cmd(
     _report("Capacity at minimum safe spacing", result, as_json, plot)
 
 
+# Look-alike command of spacing_cmd (duplicate check): other options and builder.
 @plot_command(capacity_app, "greenshields")
 def greenshields_cmd(
     free_speed: Annotated[str, typer.Option(help="Free-flow speed VF [km/h].")] = "90 km/h",

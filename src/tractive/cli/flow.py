@@ -93,6 +93,7 @@ def los_cmd(
     console.print(rows_table("Level of service (HCM 2000)", rows))
 
 
+# Look-alike command of capacity.spacing_cmd (duplicate check): other options and builder.
 @plot_command(app, "queue")
 def queue_cmd(
     flow: Annotated[str, typer.Option(help="Arrival flow [veh/h], e.g. 600.")] = "600 veh/h",

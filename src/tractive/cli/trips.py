@@ -283,6 +283,8 @@ def forces(
         console.print(f"wrote {plot}")
 
 
+# run and cycle share their option definitions (cli.common); their look-alike parameter
+# lists (duplicate check) are those shared options in a row.
 @app.command()
 @handle_errors
 def run(
@@ -333,6 +335,7 @@ def run(
     _report_trip(trip, out, as_json, "trip", False)
 
 
+# Look-alike options of run (duplicate check): the shared option definitions of cli.common.
 @app.command()
 @handle_errors
 def cycle(

@@ -185,6 +185,7 @@ class Engine(TractiveModel):
     and ``launch_speed`` (m/s, parallel: electric below it).
     """
 
+    # Look-alike field block of ElectricDrive (duplicate check): other fields, other bounds.
     _units: ClassVar[dict[str, str]] = {
         "max_power": "W",
         "willans_efficiency": "dimensionless",

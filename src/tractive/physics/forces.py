@@ -45,6 +45,8 @@ def traction_force(
     return np.minimum(np.where(v > 0, f, np.inf), max_tractive_force)
 
 
+# Look-alike signatures (duplicate check): rolling_resistance, air_drag and rail or signal
+# functions are different laws with their own inputs, one pure function per law (pvlib style).
 @quantities("speed", "total_mass", "grade")
 def rolling_resistance(
     speed: ArrayLike,
@@ -63,6 +65,7 @@ def rolling_resistance(
     )
 
 
+# Look-alike signature of rolling_resistance and rail.fixed_block_headway_distance: another law.
 @quantities("speed", "frontal_area", "air_density", "head_wind")
 def air_drag(
     speed: ArrayLike,

@@ -265,6 +265,7 @@ def _pos_at(tau, v0, v1, dtu, ds, euler):
     return v0 * tau + 0.5 * (v1 - v0) / dtu * tau * tau
 
 
+# _sine_range walks the segments the same way (duplicate check): see the comment there.
 @njit(cache=True)
 def elevation_gain(by_time, x0, knots, sines, ig, length, ring, v0, v1, dtu, ds, euler):
     """Elevation gained over one step, m: ∫ sin α ds over the distance covered.

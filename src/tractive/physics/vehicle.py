@@ -144,6 +144,7 @@ class Vehicle(TractiveModel):
     energy_carrier: Carrier = "electricity"
     energy_chain: str = ""  # preset name of the efficiency chain; "" = default for the carrier
 
+    # The field blocks below look alike (duplicate check): one validated field per parameter.
     # masses (seed: MV, Npax, Mpax, Mpay)
     empty_mass: float = Field(gt=0, le=5e6)
     passengers: int = Field(default=0, ge=0, le=100_000)

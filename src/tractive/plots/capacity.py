@@ -139,6 +139,7 @@ def _mark_speeds(
         )
 
 
+# Look-alike signature (duplicate check) of units.parse_quantity: unrelated keyword layout.
 def plot_rail_capacity(
     line_speed: float,
     emergency_deceleration: float,

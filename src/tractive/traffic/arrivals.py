@@ -381,6 +381,7 @@ def required_bus_capacity(
 
 
 # ---- report for the CLI ---------------------------------------------------------------------
+# Look-alike signature (duplicate check) of report.spacing_report: other inputs.
 @quantities("flow", "red_time", "buffer_length", "vehicle_length")
 def queue_report(
     flow: float,

@@ -148,6 +148,8 @@ def passenger_flow(flow: ArrayLike, occupancy: ArrayLike) -> np.ndarray:
     return _nonneg(occupancy, "occupancy", "pax/veh") * _nonneg(flow, "flow", "veh/s")
 
 
+# Four look-alike converters (duplicate check): public names for one constant each, kept as
+# functions so that each takes units and has its own docstring.
 @quantities("flow")
 def per_hour(flow: ArrayLike) -> np.ndarray:
     """Convert a flow from 1/s to 1/h (veh/s → veh/h, i.e. vphpd for one direction)."""

@@ -141,6 +141,7 @@ def los_table() -> pd.DataFrame:
 
 
 # ---- interrupted flow -----------------------------------------------------------------------
+# Look-alike signature (duplicate check) of forces.rolling_resistance: another law, own inputs.
 @quantities("saturation_flow", "effective_green", "cycle_length")
 def signal_capacity(
     saturation_flow: ArrayLike,

@@ -38,6 +38,8 @@ def block_length(line_speed: ArrayLike, emergency_deceleration: float, aspects: 
     return float_or_array(out)
 
 
+# Look-alike signature (duplicate check) of moving_block_headway and forces.air_drag: other
+# models with other inputs; the fixed-block functions below share this one (same_inputs).
 @quantities("line_speed", "emergency_deceleration", "train_length", "sighting_margin")
 def fixed_block_headway_distance(
     line_speed: ArrayLike,
@@ -93,6 +95,7 @@ def fixed_block_optimum(
     return SpacingCapacity(capacity=q, critical_speed=v, space_headway=v / q, at_line_speed=False)
 
 
+# Look-alike signature of fixed_block_headway_distance: CBTC has a delay and a margin, no blocks.
 @quantities("line_speed", "emergency_deceleration", "train_length", "system_delay", "safety_margin")
 def moving_block_headway(
     line_speed: ArrayLike,

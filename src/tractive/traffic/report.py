@@ -23,6 +23,7 @@ def capacity_keys(cap: Any, prefix: str = "", unit: str = "veh") -> dict[str, fl
     }
 
 
+# Look-alike signature (duplicate check) of arrivals.queue_report: other inputs.
 def spacing_report(
     reaction_time: float,
     emergency_deceleration: float,
