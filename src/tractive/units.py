@@ -189,6 +189,14 @@ def given_unit(value: Any, bare_unit: str) -> str:
     return bare_unit
 
 
+def with_unit(value: Any, unit: str | None) -> Any:
+    """An SI value as a file writes it: ``"1200.0 kg"``, ``"3.0 m/s^2"`` (the one spelling of
+    units in the TOML that tractive writes); a value without a unit, or a ratio, as it is."""
+    if unit and unit != "dimensionless":
+        return f"{value} {unit.replace('**', '^')}"
+    return value
+
+
 def convert(value: float, unit_from: str, unit_to: str) -> float:
     """``value`` in ``unit_from`` expressed in ``unit_to`` (pint; offsets handled)."""
     return float(registry().Quantity(value, unit_from).to(unit_to).magnitude)

@@ -40,6 +40,7 @@ from tractive._model import TractiveModel
 from tractive.errors import ParameterError
 from tractive.physics.motor_map import MAP_NONE, MAP_POWER, MAP_TABLE, MOTOR, MotorMap
 from tractive.physics.pairs import check_unit_axis, parse_pairs, sub_table
+from tractive.units import with_unit
 
 if TYPE_CHECKING:
     from tractive.physics.vehicle import Vehicle
@@ -346,10 +347,8 @@ def _table(model: TractiveModel) -> dict[str, Any]:
             out[key] = {k: [f"{x} rad/s" for x in v] if k == "speed" else [list(r) if
                         isinstance(r, tuple) else r for r in v]
                         for k, v in value.model_dump().items() if v}  # fmt: skip
-        elif unit and unit != "dimensionless":
-            out[key] = f"{value} {unit.replace('**', '^')}"
         else:
-            out[key] = value
+            out[key] = with_unit(value, unit)
     return out
 
 

@@ -31,6 +31,7 @@ from tractive.physics.adhesion import (
 )
 from tractive.physics.pairs import parse_pairs
 from tractive.plausibility import vehicle_findings, warn_all
+from tractive.units import with_unit
 
 Carrier = Literal["diesel", "petrol", "electricity", "hydrogen", "food"]
 
@@ -437,10 +438,8 @@ class Vehicle(TractiveModel):
                 data[key] = [{"from": f"{v} m/s", "efficiency": e} for v, e in value]
             elif key == "tractive_effort_curve":
                 data[key] = [{"speed": f"{v} m/s", "force": f"{f} N"} for v, f in value]
-            elif unit and unit != "dimensionless":
-                data[key] = f"{value} {unit.replace('**', '^')}"
             else:
-                data[key] = value
+                data[key] = with_unit(value, unit)
         text = tomli_w.dumps(data)
         if path is not None:
             Path(path).write_text(text, encoding="utf-8")
