@@ -336,7 +336,7 @@ class Battery(TractiveModel):
 
 def _table(model: TractiveModel) -> dict[str, Any]:
     out: dict[str, Any] = {}
-    for key in model.model_fields_set:
+    for key in (k for k in type(model).model_fields if k in model.model_fields_set):
         value = getattr(model, key)
         if value is None:
             continue
