@@ -192,7 +192,12 @@ def test_same_inputs_takes_the_parameters_of_its_base():
     assert derived(10.0, 100.0) == (10.0, 100.0, 3)
     assert derived(10.0, 100.0, 4) == (10.0, 100.0, 4)
     assert derived("36 km/h", train_length="0.1 km", aspects=5) == pytest.approx((10.0, 100.0, 5))
+    assert derived(10.0, aspects=4, train_length=100.0) == (10.0, 100.0, 4)
     with pytest.raises(TypeError):
         derived(10.0)
+    with pytest.raises(TypeError):
+        derived(10.0, 100.0, line_speed=5.0)  # type: ignore[misc]
+    with pytest.raises(TypeError):
+        derived(10.0, 100.0, gauge=1.435)  # type: ignore[call-arg]
     with pytest.raises(TypeError):
         derived(10.0, 100.0, 3, 4)  # type: ignore[call-arg]

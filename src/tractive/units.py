@@ -336,16 +336,22 @@ def same_inputs(base: Callable[P, Any]) -> Callable[[Callable[..., R]], Callable
     sig = inspect.signature(base)
     units = dict(getattr(base, "__tractive_units__", {}))
     params = list(sig.parameters.values())
-    # fast path (no binding): all arguments given by position, the defaults of the rest appended
+    # fast path (no inspect binding, which costs ~15 µs): the arguments after the positional
+    # ones are taken by name or their defaults; anything else (a missing or unknown argument)
+    # is left to Signature.bind, for its error
     plain = all(p.kind is p.POSITIONAL_OR_KEYWORD for p in params)
+    names = tuple(p.name for p in params)
     defaults = tuple(p.default for p in params)
-    required = sum(p.default is p.empty for p in params)
+    later = [frozenset(names[i:]) for i in range(len(names) + 1)]
 
     def deco(fn: Callable[..., R]) -> Callable[P, R]:
         @functools.wraps(fn)
         def bound(*args: Any, **kwargs: Any) -> R:
-            if plain and not kwargs and required <= len(args) <= len(params):
-                return fn(*args, *defaults[len(args) :])
+            n = len(args)
+            if plain and n <= len(names) and kwargs.keys() <= later[n]:
+                rest = [kwargs.get(k, d) for k, d in zip(names[n:], defaults[n:], strict=True)]
+                if not any(r is inspect.Parameter.empty for r in rest):
+                    return fn(*args, *rest)
             call = sig.bind(*args, **kwargs)
             call.apply_defaults()
             return fn(*call.args, **call.kwargs)
