@@ -25,7 +25,7 @@ import numbers
 import re
 from collections.abc import Callable
 from functools import lru_cache
-from typing import Any, TypeVar
+from typing import Any, ParamSpec, TypeVar
 
 import numpy as np
 import pint
@@ -33,6 +33,8 @@ import pint
 from tractive.errors import ParameterError
 
 F = TypeVar("F", bound=Callable[..., Any])
+P = ParamSpec("P")
+R = TypeVar("R")
 
 
 @lru_cache(maxsize=1)
@@ -94,6 +96,7 @@ def _from_pint(value: Any, unit: str) -> tuple[float | np.ndarray, str]:
     return (np.asarray(mag, dtype=float) if np.ndim(mag) else float(mag)), f"{q.units:~C}"
 
 
+# Look-alike signature (duplicate check) of plots.capacity.plot_rail_capacity: unrelated.
 def parse_quantity(
     value: Any,
     unit: str,
@@ -184,6 +187,14 @@ def given_unit(value: Any, bare_unit: str) -> str:
         except Exception:
             return bare_unit
     return bare_unit
+
+
+def with_unit(value: Any, unit: str | None) -> Any:
+    """An SI value as a file writes it: ``"1200.0 kg"``, ``"3.0 m/s^2"`` (the one spelling of
+    units in the TOML that tractive writes); a value without a unit, or a ratio, as it is."""
+    if unit and unit != "dimensionless":
+        return f"{value} {unit.replace('**', '^')}"
+    return value
 
 
 def convert(value: float, unit_from: str, unit_to: str) -> float:
@@ -308,6 +319,47 @@ def quantities(*names: str, **units: str) -> Callable[[F], F]:
 
         wrapper.__tractive_units__ = dict(units)  # type: ignore[attr-defined]
         return wrapper  # type: ignore[return-value]
+
+    return deco
+
+
+def same_inputs(base: Callable[P, Any]) -> Callable[[Callable[..., R]], Callable[P, R]]:
+    """Decorator: a public function that takes exactly the parameters of ``base`` (names, order,
+    defaults, units of :func:`quantities`), written once, in ``base``'s signature.
+
+    For the functions of one model that differ only in what they return (the fixed-block
+    headway distance, headway and capacity; the exact and the printed safe distance): the
+    decorated function receives the arguments bound to ``base``'s signature, defaults filled
+    in, positionally and in SI (so its body may name them by the model's symbols), and
+    ``inspect.signature``, ``help()`` and type checkers show ``base``'s parameters.
+    """
+    sig = inspect.signature(base)
+    units = dict(getattr(base, "__tractive_units__", {}))
+    params = list(sig.parameters.values())
+    # fast path (no inspect binding, which costs ~15 µs): the arguments after the positional
+    # ones are taken by name or their defaults; anything else (a missing or unknown argument)
+    # is left to Signature.bind, for its error
+    plain = all(p.kind is p.POSITIONAL_OR_KEYWORD for p in params)
+    names = tuple(p.name for p in params)
+    defaults = tuple(p.default for p in params)
+    later = [frozenset(names[i:]) for i in range(len(names) + 1)]
+
+    def deco(fn: Callable[..., R]) -> Callable[P, R]:
+        @functools.wraps(fn)
+        def bound(*args: Any, **kwargs: Any) -> R:
+            n = len(args)
+            if plain and n <= len(names) and kwargs.keys() <= later[n]:
+                rest = [kwargs.get(k, d) for k, d in zip(names[n:], defaults[n:], strict=True)]
+                if not any(r is inspect.Parameter.empty for r in rest):
+                    return fn(*args, *rest)
+            call = sig.bind(*args, **kwargs)
+            call.apply_defaults()
+            return fn(*call.args, **call.kwargs)
+
+        returns = inspect.signature(fn).return_annotation
+        bound.__signature__ = sig.replace(return_annotation=returns)  # type: ignore[attr-defined]
+        del bound.__wrapped__  # the signature is base's, not fn's positional names
+        return quantities(**units)(bound)
 
     return deco
 

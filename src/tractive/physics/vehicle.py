@@ -31,6 +31,7 @@ from tractive.physics.adhesion import (
 )
 from tractive.physics.pairs import parse_pairs
 from tractive.plausibility import vehicle_findings, warn_all
+from tractive.units import with_unit
 
 Carrier = Literal["diesel", "petrol", "electricity", "hydrogen", "food"]
 
@@ -144,6 +145,7 @@ class Vehicle(TractiveModel):
     energy_carrier: Carrier = "electricity"
     energy_chain: str = ""  # preset name of the efficiency chain; "" = default for the carrier
 
+    # The field blocks below look alike (duplicate check): one validated field per parameter.
     # masses (seed: MV, Npax, Mpax, Mpay)
     empty_mass: float = Field(gt=0, le=5e6)
     passengers: int = Field(default=0, ge=0, le=100_000)
@@ -436,10 +438,8 @@ class Vehicle(TractiveModel):
                 data[key] = [{"from": f"{v} m/s", "efficiency": e} for v, e in value]
             elif key == "tractive_effort_curve":
                 data[key] = [{"speed": f"{v} m/s", "force": f"{f} N"} for v, f in value]
-            elif unit and unit != "dimensionless":
-                data[key] = f"{value} {unit.replace('**', '^')}"
             else:
-                data[key] = value
+                data[key] = with_unit(value, unit)
         text = tomli_w.dumps(data)
         if path is not None:
             Path(path).write_text(text, encoding="utf-8")
@@ -455,8 +455,7 @@ def preset_names() -> list[str]:
 @cache
 def preset(name: str) -> Vehicle:
     """A built-in vehicle preset by name (see :func:`preset_names`)."""
-    data, where, text = _files.preset_toml("vehicle", "vehicles", name, "preset")
-    return Vehicle.from_dict(data, where=where, text=text)
+    return _files.preset_model(Vehicle.from_dict, "vehicle", "vehicles", name, "preset")
 
 
 def load_vehicle(spec: str | Path | Vehicle) -> Vehicle:
