@@ -83,8 +83,9 @@ def test_a_running_job_is_cancelled(client):
     t0 = time.monotonic()
     gone = client.delete(f"{API}/jobs/{job_id}").json()
     assert gone["state"] == "cancelled" and time.monotonic() - t0 < 3.0
-    process = client.app.state.jobs.get(job_id).process
-    assert not process.is_alive()
+    pid = client.app.state.jobs.get(job_id).pid
+    with pytest.raises(ProcessLookupError):  # its process ended (and was reaped)
+        os.kill(pid, 0)
     assert client.get(f"{API}/jobs/{job_id}").json()["state"] == "cancelled"
     r = client.get(f"{API}/jobs/{job_id}/download")
     assert r.status_code == 409
@@ -143,3 +144,77 @@ def test_a_real_server_on_loopback():
     finally:
         server.terminate()
         server.wait(timeout=20)
+
+
+def test_workers_share_the_jobs(tmp_path):
+    """Two apps on one state directory, as two worker processes of ``tractive serve
+    --workers 2``: a job queued by the one that is not the host runs (in the host), its status
+    is seen by both, and the other one cancels it mid-run, ending a process it did not start."""
+    host, other = (create_app(spare=False, state_dir=str(tmp_path)) for _ in range(2))
+    with TestClient(host) as a, TestClient(other) as b:
+        assert a.app.state.jobs.host_file is not None and b.app.state.jobs.host_file is None
+        r = b.post(f"{API}/jobs/microsim", json={"scenario": "car-platoon"})
+        assert r.status_code == 202, r.text
+        job = wait(a, r.json()["id"])
+        assert job["state"] == "done", job["error"]
+        assert b.get(f"{API}/jobs/{job['id']}").json()["result"] == job["result"]
+        csv = b.get(f"{API}/jobs/{job['id']}/download?table=vehicles&format=csv")
+        assert csv.status_code == 200 and len(pd.read_csv(io.StringIO(csv.text))) > 0
+        r = a.post(f"{API}/jobs/microsim", json={"scenario": LONG})
+        job_id = r.json()["id"]
+        job = wait(b, job_id, until=lambda j: j["progress"] > 0 or j["state"] != "running")
+        assert job["state"] == "running"
+        pid = a.app.state.jobs.get(job_id).pid
+        assert pid not in b.app.state.jobs.processes  # not b's child
+        t0 = time.monotonic()
+        assert b.delete(f"{API}/jobs/{job_id}").json()["state"] == "cancelled"
+        while a.app.state.jobs.processes:  # the host's watcher reaps it
+            assert time.monotonic() - t0 < 3.0, "the job's process still runs"
+            time.sleep(0.02)
+        with pytest.raises(ProcessLookupError):
+            os.kill(pid, 0)
+        assert a.get(f"{API}/jobs/{job_id}").json()["state"] == "cancelled"
+
+
+def test_a_job_of_a_script_piped_on_stdin(tmp_path):
+    """The job's process is spawned without re-running the parent's ``<stdin>`` script."""
+    script = (
+        "from fastapi.testclient import TestClient\n"
+        "import time\n"
+        "from tractive.web import create_app\n"
+        "with TestClient(create_app(spare=False)) as c:\n"
+        "    j = c.post('/api/v1/jobs/microsim', json={'scenario': 'car-platoon'}).json()\n"
+        "    for _ in range(600):\n"
+        "        j = c.get('/api/v1/jobs/' + j['id']).json()\n"
+        "        if j['state'] not in ('queued', 'running'):\n"
+        "            break\n"
+        "        time.sleep(0.1)\n"
+        "    print(j['state'], j['error'])\n"
+    )
+    out = subprocess.run([sys.executable, "-"], input=script, env=_env(), capture_output=True,
+                         text=True, timeout=120, cwd=tmp_path)  # fmt: skip
+    assert out.stdout.strip() == "done None", out.stderr[-2000:]
+
+
+def test_a_server_of_two_workers():
+    port = free_port()
+    cmd = [sys.executable, "-c", "from tractive.cli import main; main()", "serve", "--port",
+           str(port), "--workers", "2"]  # fmt: skip
+    server = subprocess.Popen(cmd, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        assert "2 worker processes" in server.stdout.readline().decode()
+        url = f"http://127.0.0.1:{port}{API}"
+        pids: set[int] = set()
+        t0 = time.monotonic()
+        while len(pids) < 2:  # each new connection goes to one of the two processes
+            assert time.monotonic() - t0 < 60 and server.poll() is None, f"workers {pids}"
+            try:
+                with urllib.request.urlopen(f"{url}/health", timeout=2) as r:
+                    health = json.load(r)
+                assert health["workers"] == 2
+                pids.add(health["pid"])
+            except OSError:
+                time.sleep(0.2)
+    finally:
+        server.terminate()
+        assert server.wait(timeout=30) == 0

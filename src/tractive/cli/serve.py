@@ -5,11 +5,27 @@ The web package (FastAPI, uvicorn) is imported when the command runs, not for ``
 
 from __future__ import annotations
 
+import os
 from typing import Annotated
 
 import typer
 
 from tractive.cli.common import app, count, handle_errors
+
+MAX_WORKERS = 4
+"""The largest default number of server processes (``--workers``)."""
+
+
+def default_workers() -> int:
+    """One server process per core this process may run on (``os.sched_getaffinity``), at
+    most :data:`MAX_WORKERS`: a request is Python work under its process's GIL, so a second
+    process uses a second core; more processes than cores only add memory (each imports
+    numpy, pandas and the compiled kernels, about 150 MB)."""
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not on Linux
+        cores = os.cpu_count() or 1
+    return max(1, min(cores, MAX_WORKERS))
 
 
 @app.command()
@@ -19,6 +35,13 @@ def serve(
         str, typer.Option(help="Address to listen on; the default is this machine only.")
     ] = "127.0.0.1",
     port: Annotated[int, typer.Option(help="Port to listen on (1 to 65,535).")] = 8000,
+    workers: Annotated[
+        int | None,
+        typer.Option(
+            help="Server processes (1 to 32); default: one per core, at most 4. They share "
+            "the microsimulation jobs."
+        ),
+    ] = None,
     jobs: Annotated[int, typer.Option(help="Microsimulation jobs that run at once (1 to 8).")] = 1,
 ) -> None:
     """Start the web API (FastAPI + uvicorn) and print its address: the JSON API under /api/v1
@@ -27,14 +50,34 @@ def serve(
     stop it with Ctrl-C."""
     count(port, "port", 1, 65_535)
     count(jobs, "jobs", 1, 8)
+    n = default_workers() if workers is None else workers
+    count(n, "workers", 1, 32)
+    import shutil
+    import tempfile
+
     import uvicorn
 
-    from tractive.web import create_app
+    from tractive.web.app import JOBS_ENV, WORKERS_ENV
+    from tractive.web.jobs import STATE_ENV
 
     shown = f"[{host}]" if ":" in host else host
     typer.echo(
-        f"tractive web API at http://{shown}:{port}/api/v1 (docs: http://{shown}:{port}/docs)"
+        f"tractive web API at http://{shown}:{port}/api/v1 (docs: http://{shown}:{port}/docs), "
+        f"{n} worker process{'es' if n > 1 else ''}"
     )
     if host not in ("127.0.0.1", "localhost", "::1"):
         typer.echo(f"warning: listening on {host}: other machines can reach the API", err=True)
-    uvicorn.run(create_app(job_workers=jobs), host=host, port=port, log_level="warning")
+    state = tempfile.mkdtemp(prefix="tractive-serve-")  # the job store of the workers
+    os.environ.update({STATE_ENV: state, JOBS_ENV: str(jobs), WORKERS_ENV: str(n)})
+    try:
+        uvicorn.run(
+            "tractive.web.app:serve_app",
+            factory=True,
+            host=host,
+            port=port,
+            workers=n,
+            log_level="warning",
+            access_log=False,
+        )
+    finally:
+        shutil.rmtree(state, ignore_errors=True)

@@ -13,6 +13,7 @@ name in the URL, a job id) is 404; an internal error is 500 with one line and no
 from __future__ import annotations
 
 import logging
+import os
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from typing import Any
@@ -26,6 +27,10 @@ from tractive.web.inputs import WorkLimitError
 from tractive.web.jobs import JobManager
 
 API = "/api/v1"
+JOBS_ENV = "TRACTIVE_WEB_JOBS"
+"""The environment variable of ``tractive serve --jobs`` for its worker processes."""
+WORKERS_ENV = "TRACTIVE_WEB_WORKERS"
+"""The environment variable of ``tractive serve --workers`` (reported by ``/health``)."""
 log = logging.getLogger("tractive.web")
 
 PRESET_FIELDS = {"vehicle": "vehicle", "route": "route", "cycle": "cycle", "scenario": "scenario"}
@@ -66,21 +71,32 @@ def create_app(
     max_queued: int = L.MAX_JOBS_QUEUED,
     jobs_kept: int = L.JOBS_KEPT,
     spare: bool = True,
+    state_dir: str | None = None,
+    warm: bool = False,
+    workers: int = 1,
 ) -> FastAPI:
     """The FastAPI app of tractive's JSON API (``tractive serve`` runs it with uvicorn).
 
     ``job_workers`` microsimulation jobs run at once (each in a process of its own), at most
     ``max_queued`` wait, and the results of the ``jobs_kept`` most recent finished jobs are
     kept; the jobs still running end with the app. ``spare``: keep a warmed-up process ready
-    for the next job (:class:`~tractive.web.jobs.JobManager`)."""
+    for the next job. ``state_dir``: the directory of the job store that the server's worker
+    processes share (None: a temporary one of this app's own; see
+    :class:`~tractive.web.jobs.JobManager`). ``warm``: run a short demo trip at startup, so
+    that the first request does not load the compiled kernels. ``workers``: the number of
+    server processes, as ``/health`` reports it."""
     from fastapi_offline import FastAPIOffline
 
     from tractive.web import page, routes_jobs, routes_page, routes_traffic, routes_trips
 
-    jobs = JobManager(workers=job_workers, max_queued=max_queued, kept=jobs_kept, spare=spare)
+    jobs = JobManager(
+        workers=job_workers, max_queued=max_queued, kept=jobs_kept, spare=spare, root=state_dir
+    )
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        if warm:
+            routes_trips.demo(points=10)
         jobs.start()
         yield
         jobs.shutdown()
@@ -104,8 +120,10 @@ def create_app(
 
     @app.get(f"{API}/health", summary="Is the server up")
     def health() -> dict[str, Any]:
-        """``{"status": "ok", "version": ...}``."""
-        return {"status": "ok", "version": app.version}
+        """``{"status": "ok", "version": ..., "workers": ..., "pid": ...}``: the server's
+        number of worker processes (``tractive serve --workers``) and the id of the one that
+        answered."""
+        return {"status": "ok", "version": app.version, "workers": workers, "pid": os.getpid()}
 
     @app.get(f"{API}/limits", summary="The work limits of the endpoints")
     def limits() -> dict[str, Any]:
@@ -113,6 +131,21 @@ def create_app(
         return {k.lower(): getattr(L, k) for k in dir(L) if k.isupper() and k != "SERIES_COLUMNS"}
 
     return app
+
+
+def serve_app() -> FastAPI:
+    """The app of one worker process of ``tractive serve`` (uvicorn's app factory,
+    ``tractive.web.app:serve_app``): the job store in the directory
+    :data:`~tractive.web.jobs.STATE_ENV` names (shared by the workers), :data:`JOBS_ENV` jobs
+    at once, warmed up."""
+    from tractive.web.jobs import STATE_ENV
+
+    return create_app(
+        job_workers=int(os.environ.get(JOBS_ENV, L.JOB_WORKERS)),
+        state_dir=os.environ.get(STATE_ENV),
+        warm=True,
+        workers=int(os.environ.get(WORKERS_ENV, 1)),
+    )
 
 
 def _version() -> str:

@@ -11,7 +11,7 @@ from fastapi.responses import Response
 from tractive.web import limits as L
 from tractive.web.inputs import Inputs, check_work, dumps, scenario_of
 from tractive.web.jobs import Job, JobManager, QueueFullError
-from tractive.web.routes_trips import Format, frame_response, json_response
+from tractive.web.routes_trips import MEDIA, Format, frame_response, json_response
 from tractive.web.schemas import SimJobIn
 
 router = APIRouter()
@@ -20,7 +20,7 @@ Table = Literal["vehicles", "detectors", "sections", "queues", "trajectories"]
 
 
 def manager(request: Request) -> JobManager:
-    """The app's job manager."""
+    """The app's job manager (its jobs are shared by the server's workers)."""
     jobs: JobManager = request.app.state.jobs
     return jobs
 
@@ -114,4 +114,13 @@ def download(
     if table not in j.tables:
         raise HTTPException(404, f"the run has no {table} table (trajectories: set "
                             "simulation.trajectories = true)")  # fmt: skip
-    return frame_response(j.tables[table], format, table)
+    path = manager(request).table_path(job_id, table)
+    try:
+        if format == "parquet":  # the file the run wrote
+            headers = {"Content-Disposition": f'attachment; filename="{table}.parquet"'}
+            return Response(path.read_bytes(), media_type=MEDIA["parquet"], headers=headers)
+        import pandas as pd
+
+        return frame_response(pd.read_parquet(path), format, table)
+    except FileNotFoundError:  # forgotten since
+        raise HTTPException(404, f"no job {job_id!r} (unknown, or forgotten)") from None
