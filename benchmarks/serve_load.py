@@ -1,7 +1,8 @@
 """Load test of the web API on loopback: 20 concurrent clients × 50 demo-trip requests.
 
-Starts ``tractive serve`` on a free port of 127.0.0.1 (a real uvicorn server in its own
-process), waits until it answers, then lets ``--clients`` threads each send ``--requests``
+Starts ``tractive serve`` on a free port of 127.0.0.1 (a real uvicorn server, ``--workers``
+processes, default one per core), waits until it answers, then lets ``--clients`` concurrent
+clients (asyncio coroutines in this process: see :func:`load`) each send ``--requests``
 ``GET /api/v1/demo`` requests over a kept-alive connection (the electric bus on the demo line
 with its summary, phases, ledger and a time series of at most ``--points`` samples per column)
 and prints the latency percentiles, the errors (goal: none) and the throughput. The same
@@ -11,22 +12,26 @@ trip on the 2-core development machine. Every request loop is bounded (count and
 server is stopped at the end.
 
     flock -x /tmp/bench.lock python benchmarks/serve_load.py [--clients 20] [--requests 50]
+        [--points 1000] [--workers N]
+
+No response is cached: every request runs the trip (the server has no response cache).
 """
 
 from __future__ import annotations
 
 import argparse
+import asyncio
 import http.client
 import json
 import os
 import socket
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 
 import numpy as np
+import orjson
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 
@@ -37,10 +42,10 @@ def free_port() -> int:
         return int(s.getsockname()[1])
 
 
-def start_server(port: int) -> subprocess.Popen[bytes]:
+def start_server(port: int, workers: int | None) -> subprocess.Popen[bytes]:
     env = {**os.environ, "PYTHONPATH": f"{SRC}{os.pathsep}{os.environ.get('PYTHONPATH', '')}"}
     cmd = [sys.executable, "-c", "from tractive.cli import main; main()", "serve", "--port",
-           str(port)]  # fmt: skip
+           str(port)] + ([] if workers is None else ["--workers", str(workers)])  # fmt: skip
     server = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     t0 = time.monotonic()
     while time.monotonic() - t0 < 120:
@@ -54,49 +59,69 @@ def start_server(port: int) -> subprocess.Popen[bytes]:
     raise SystemExit("the server did not answer within 120 s")
 
 
-def request(port: int, method: str, path: str, body: dict | None = None,
-            conn: http.client.HTTPConnection | None = None) -> tuple[int, bytes]:  # fmt: skip
-    c = conn or http.client.HTTPConnection("127.0.0.1", port, timeout=30)
+def request(port: int, method: str, path: str, body: dict | None = None) -> tuple[int, bytes]:
+    """One request on a connection of its own (the setup calls: health, the job)."""
+    c = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
     data = None if body is None else json.dumps(body).encode()
     c.request(method, path, body=data, headers={"Content-Type": "application/json"})
     r = c.getresponse()
     out = r.status, r.read()
-    if conn is None:
-        c.close()
+    c.close()
     return out
 
 
+async def _get(reader: asyncio.StreamReader, writer: asyncio.StreamWriter,
+               raw: bytes) -> tuple[int, bytes]:  # fmt: skip
+    """One GET on a kept-alive HTTP/1.1 connection: the status and the body (Content-Length)."""
+    writer.write(raw)
+    head = await reader.readuntil(b"\r\n\r\n")
+    lines = head.split(b"\r\n")
+    status = int(lines[0].split()[1])
+    size = next(
+        int(h.split(b":", 1)[1]) for h in lines[1:] if h.lower().startswith(b"content-length")
+    )
+    return status, await reader.readexactly(size)
+
+
 def load(port: int, clients: int, requests: int, path: str) -> dict[str, float]:
-    """``clients`` threads × ``requests`` GETs of ``path``; latencies in ms, errors."""
+    """``clients`` concurrent clients × ``requests`` GETs of ``path``, each client on its own
+    kept-alive connection; latencies in ms, errors (not 200, or a body whose status is not ok).
+
+    The clients are coroutines of one asyncio loop in this process (not the server's): a
+    request costs the client about 0.1 ms (a few writes and reads of the socket, orjson to
+    check the answer), so the latencies are the server's, not those of 20 client threads
+    competing for this process's GIL."""
     latencies: list[float] = []
     errors: list[str] = []
-    lock = threading.Lock()
-    start = threading.Barrier(clients)
+    raw = f"GET {path} HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n".encode()
 
-    def client() -> None:
-        conn = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
-        start.wait()
+    async def client(start: asyncio.Event) -> None:
+        reader, writer = await asyncio.open_connection("127.0.0.1", port)
+        await start.wait()
         for _ in range(requests):
             t = time.perf_counter()
             try:
-                status, body = request(port, "GET", path, conn=conn)
-                ok = status == 200 and json.loads(body)["status"] == "ok"
-            except (OSError, http.client.HTTPException, ValueError) as exc:
+                status, body = await asyncio.wait_for(_get(reader, writer, raw), 30)
+                ok = status == 200 and orjson.loads(body)["status"] == "ok"
+            except (TimeoutError, OSError, asyncio.IncompleteReadError, ValueError) as exc:
                 ok, status = False, repr(exc)  # type: ignore[assignment]
-                conn = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
-            with lock:
-                latencies.append((time.perf_counter() - t) * 1e3)
-                if not ok:
-                    errors.append(str(status))
-        conn.close()
+                writer.close()
+                reader, writer = await asyncio.open_connection("127.0.0.1", port)
+            latencies.append((time.perf_counter() - t) * 1e3)
+            if not ok:
+                errors.append(str(status))
+        writer.close()
 
-    threads = [threading.Thread(target=client) for _ in range(clients)]
-    t0 = time.perf_counter()
-    for th in threads:
-        th.start()
-    for th in threads:
-        th.join()
-    wall = time.perf_counter() - t0
+    async def main() -> float:
+        start = asyncio.Event()
+        tasks = [asyncio.create_task(client(start)) for _ in range(clients)]
+        await asyncio.sleep(0.2)  # every connection open
+        t0 = time.perf_counter()
+        start.set()
+        await asyncio.gather(*tasks)
+        return time.perf_counter() - t0
+
+    wall = asyncio.run(main())
     lat = np.array(latencies)
     return {
         "requests": float(lat.size),
@@ -119,13 +144,18 @@ def main() -> None:
     ap.add_argument("--clients", type=int, default=20)
     ap.add_argument("--requests", type=int, default=50)
     ap.add_argument("--points", type=int, default=1000)
+    ap.add_argument("--workers", type=int, default=None,
+                    help="server processes (default: tractive serve's, one per core)")  # fmt: skip
     args = ap.parse_args()
     port = free_port()
-    server = start_server(port)
+    server = start_server(port, args.workers)
     try:
         demo = f"/api/v1/demo?points={args.points}"
-        load(port, 2, 10, demo)  # warm: the kernels, pint, the presets
-        print(f"{args.clients} clients × {args.requests} requests on 127.0.0.1:{port}")
+        load(port, 8, 10, demo)  # warm: every worker's kernels, pint, the presets
+        workers = json.loads(request(port, "GET", "/api/v1/health")[1])["workers"]
+        print(f"{args.clients} clients × {args.requests} requests on 127.0.0.1:{port}, "
+              f"{workers} server worker process{'es' if workers > 1 else ''}, "
+              f"{os.cpu_count()} cores")  # fmt: skip
         print(f"{'':<44} {'n':>6} {'errors':>6} {'p50 ms':>8} {'p95 ms':>8} {'p99 ms':>8} "
               f"{'max ms':>8} {'req/s':>8}")  # fmt: skip
         n, k = args.clients, args.requests

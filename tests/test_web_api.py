@@ -239,3 +239,41 @@ def test_internal_error_has_no_traceback(monkeypatch):
         r = c.post(f"{API}/capacity/bike", json={})
     assert r.status_code == 500
     assert r.json() == {"detail": "internal error: RuntimeError (see the server's log)"}
+
+
+def test_accel_equals_the_python_api_and_the_cli_json(client, capsys):
+    from tractive.cli import main
+    from tractive.drive.accel import acceleration_run
+
+    got = post(client, "/accel", {"vehicle": "car", "to_speed": "100 km/h"})
+    run = acceleration_run("car", 100 / 3.6)
+    assert got["time_s"] == run.time and got["distance_m"] == run.distance
+    assert [b["limit"] for b in got["bands"]] == list(run.bands["limit"])
+    assert [b["time_s"] for b in got["bands"]] == list(run.bands["time_s"])
+    with pytest.raises(SystemExit):
+        main(["accel", "--vehicle", "car", "--to", "100km/h", "--json"])
+    assert json.loads(capsys.readouterr().out) == got  # one builder (drive.report.accel_report)
+    slow = post(client, "/accel", {"vehicle": "urban-bus", "to_speed": 30, "grade": 4,
+                                   "band": "10 km/h", "dt": "0.1 s"})  # fmt: skip
+    ref = acceleration_run("urban-bus", 30 / 3.6, grade=0.04, band=10 / 3.6, dt=0.1)
+    assert slow["time_s"] == ref.time and len(slow["bands"]) == 3
+
+
+def test_an_inline_cycle_equals_the_same_cycle_from_python(client):
+    t = np.arange(0.0, 121.0)
+    v_kmh = np.clip(60 * np.sin(np.pi * t / 120), 0, None)
+    body = {"vehicle": "car", "points": 0, "cycle": {"name": "hill", "time": t.tolist(),
+            "speed": v_kmh.tolist(), "grade": [2.0] * t.size}}  # fmt: skip
+    got = post(client, "/cycle", body)
+    cyc = tv.DriveCycle(time=t, speed=v_kmh / 3.6, grade=np.full(t.size, 0.02), name="hill")
+    want = tv.follow_cycle(tv.preset("car"), cyc, dt=1.0).summary()
+    for key in ("distance_m", "traction_energy_kwh", "tank_energy_kwh", "max_speed_kmh"):
+        assert got["summary"][key] == pytest.approx(want[key], rel=1e-12), key
+    # units of the arrays: minutes and m/s give the same cycle
+    same = {**body["cycle"], "time": (t / 60).tolist(), "time_unit": "min",
+            "speed": (v_kmh / 3.6).tolist(), "speed_unit": "m/s"}  # fmt: skip
+    again = post(client, "/cycle", {**body, "cycle": same})
+    assert again["summary"]["distance_m"] == pytest.approx(want["distance_m"], rel=1e-12)
+    csv = client.post(f"{API}/cycle/download?format=csv", json=body)
+    assert len(pd.read_csv(io.StringIO(csv.text))) == len(tv.follow_cycle(
+        tv.preset("car"), cyc, dt=1.0).to_pandas())  # fmt: skip

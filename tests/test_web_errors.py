@@ -93,6 +93,23 @@ BAD = [
     ("/arrivals", {"arrival_rate": 0}, "arrival_rate", "> 0 veh/h"),
     ("/arrivals", {"durations": "10 s,-5 s"}, "duration", "s"),
     ("/arrivals", {"max_count": -1}, "max_count", "[0, 10,000]"),
+    # an acceleration run
+    ("/accel", {"to_speed": "0 km/h"}, "to_speed", "km/h"),
+    ("/accel", {"from_speed": "120 km/h"}, "from_speed", "below to_speed"),
+    ("/accel", {"to_speed": "5 kg"}, "to_speed", "km/h"),
+    ("/accel", {"vehicle": "rocket"}, "vehicle", "unknown preset"),
+    ("/accel", {"vehicle": "car", "to_speed": "400 km/h"}, "to_speed", "cannot reach"),
+    ("/accel", {"dt": "2 s"}, "dt", "[0.001, 1] s"),
+    # an inline cycle
+    ("/cycle", {"cycle": {"time": [0], "speed": [0]}}, "time", "at least 2 samples"),
+    ("/cycle", {"cycle": {"time": [0, 1, 1], "speed": [0, 5, 9]}}, "time", "sample 2"),
+    ("/cycle", {"cycle": {"time": [0, 1, 2], "speed": [0, -5, 9]}}, "speed", ">= 0 km/h"),
+    ("/cycle", {"cycle": {"time": [0, 1, 2], "speed": [0, 5]}}, "speed", "one value per time"),
+    ("/cycle", {"cycle": {"time": [0, 1], "speed": [0, 5], "speed_unit": "kg"}}, "speed_unit",
+     "m/s"),  # fmt: skip
+    ("/cycle", {"cycle": {"time": [0, 1], "speed": [0, 5], "grade": [0, 90]}}, "grade", "%"),
+    ("/cycle", {"cycle": {"time": [0, 1], "speed": [0, "fast"]}}, "speed", ""),
+    ("/cycle", {"cycle": {"time": [0, 1], "speed": [0, 5], "sped": 1}}, "sped", ""),
     ("/jobs/microsim", {"scenario": "nowhere"}, "scenario", "unknown preset"),
     ("/jobs/microsim", scenario(line={"route": "/etc/hosts"}), "route", "built-in route"),
     (
@@ -132,6 +149,15 @@ def test_a_body_that_is_not_json(client):
 LIMITS = [
     ("/trip", {"dt": "0.0001 s"}, "dt", "time steps"),
     ("/cycle", {"cycle": "udds", "dt": "1 ms"}, "dt", "time steps"),
+    (
+        "/cycle",
+        {"cycle": {"time": list(range(L.MAX_CYCLE_SAMPLES + 1)),
+                   "speed": [0] * (L.MAX_CYCLE_SAMPLES + 1)}},
+        "time",
+        "samples",
+    ),  # fmt: skip
+    ("/cycle", {"cycle": {"time": [0, 100_000], "speed": [0, 0]}, "dt": "0.1 s"}, "dt", "steps"),
+    ("/accel", {"dt": "0.001 s"}, "dt", "time steps"),
     (
         "/arrivals",
         {"max_count": 10_000, "durations": list(range(1, 21))},

@@ -40,6 +40,7 @@ def accel(
     """Full-throttle acceleration (e.g. 0-100 km/h): the time, the distance and, per speed band,
     the traction limit that binds (power, motor force, effort curve, adhesion)."""
     from tractive.drive.accel import acceleration_run
+    from tractive.drive.report import accel_report
 
     run = acceleration_run(
         vehicle,
@@ -49,19 +50,10 @@ def accel(
         band=qty(band, "km/h", "m/s", "band"),
         dt=qty(dt, "s", "s", "dt"),
     )
-    bands = run.bands.to_dict(orient="records")
+    data = accel_report(run)  # the web API's /accel answers the same
+    bands = data["bands"]
     if as_json:
-        emit_json(
-            {
-                "vehicle": run.vehicle.name,
-                "from_speed_kmh": run.from_speed * 3.6,
-                "to_speed_kmh": run.to_speed * 3.6,
-                "grade_percent": run.grade * 100,
-                "time_s": run.time,
-                "distance_m": run.distance,
-                "bands": bands,
-            }
-        )
+        emit_json(data)
         return
     console.print(
         f"{run.vehicle.name}: {run.from_speed * 3.6:g}-{run.to_speed * 3.6:g} km/h on "

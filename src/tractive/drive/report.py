@@ -8,11 +8,14 @@ Values may be NaN or numpy scalars: the edges make them JSON-safe (``cli.common.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from tractive.drive.result import Trip
 from tractive.physics.forces import ForceDiagram
 from tractive.physics.vehicle import Vehicle
+
+if TYPE_CHECKING:
+    from tractive.drive.accel import AccelerationRun
 
 PRESET_KINDS = ("vehicles", "routes", "cycles", "chains")
 """The preset lists of :func:`preset_rows` (the microsimulation's scenarios are listed by
@@ -84,6 +87,22 @@ def vmax_report(vehicle: Vehicle, grade: float, cap: bool) -> dict[str, Any]:
         "capped": cap,
         "max_grade_percent": steepest * 100,
         "max_grade_limit": start_limit,
+    }
+
+
+def accel_report(run: AccelerationRun) -> dict[str, Any]:
+    """A full-throttle acceleration run (``tractive accel --json``): the vehicle, the speeds,
+    the grade, the time (s) and the distance (m) to the speed, and per speed band the time and
+    the traction limit that binds (:func:`tractive.drive.accel.acceleration_run`)."""
+    return {
+        "vehicle": run.vehicle.name,
+        "from_speed_kmh": run.from_speed * 3.6,
+        "to_speed_kmh": run.to_speed * 3.6,
+        "grade_percent": run.grade * 100,
+        "line_speed_kmh": run.vehicle.line_speed * 3.6,
+        "time_s": run.time,
+        "distance_m": run.distance,
+        "bands": table_records(run.bands),
     }
 
 

@@ -118,11 +118,53 @@ def route_of(spec: str | dict[str, Any], field: str = "route") -> Any:
     return Route.from_dict(spec, where=field)
 
 
-def cycle_of(name: str) -> Any:
-    """A built-in drive cycle by name."""
-    from tractive.drive.cycles import cycle_preset
+def cycle_of(spec: Any) -> Any:
+    """A built-in drive cycle by name, or an inline one (:class:`~tractive.web.schemas.
+    CycleData`: time and speed arrays with units, optional grade), checked here so that an
+    error names the array, the sample and the unit it was given in (``loc`` ``cycle.<array>``),
+    at most :data:`~tractive.web.limits.MAX_CYCLE_SAMPLES` samples."""
+    from tractive.drive.cycles import DriveCycle, cycle_preset
+    from tractive.units import parse_quantity
+    from tractive.web import limits as L
 
-    return cycle_preset(name)
+    if isinstance(spec, str):
+        return cycle_preset(spec)
+    w = "cycle"
+    n = len(spec.time)
+    check_work("cycle.time", n, L.MAX_CYCLE_SAMPLES, "samples")
+    if n < 2:
+        raise ParameterError("time", f"a cycle needs at least 2 samples (got {n})", w)
+    arrays = {}
+    for name, si in (("time", "s"), ("speed", "m/s"), ("grade", "dimensionless")):
+        values = getattr(spec, name)
+        if values is None:
+            continue
+        unit = getattr(spec, f"{name}_unit")
+        if len(values) != n:
+            raise ParameterError(name, f"needs one value per time ({n}; got {len(values)})", w)
+        a = np.asarray(values, dtype=float)
+        bad = np.flatnonzero(~np.isfinite(a))
+        if bad.size:
+            raise ParameterError(name, f"must be finite (sample {bad[0]}: got {a[bad[0]]})", w)
+        step = np.flatnonzero(np.diff(a) <= 0) + 1 if name == "time" else np.flatnonzero(a < 0)
+        if name != "grade" and step.size:
+            i = int(step[0])
+            rule = f"got {a[i]:g} after {a[i - 1]:g}" if name == "time" else f"got {a[i]:g}"
+            need = "increasing" if name == "time" else f">= 0 {unit}"
+            raise ParameterError(name, f"must be {need} (sample {i}: {rule} {unit})", w)
+        factor = parse_quantity(f"1 {unit}", si, f"{name}_unit", w, allow_inf=False)
+        arrays[name] = a * factor
+    if "grade" in arrays:
+        from tractive._checks import check_grade
+
+        check_grade(arrays["grade"], "grade", w)
+    return DriveCycle(
+        time=arrays["time"],
+        speed=arrays["speed"],
+        grade=arrays.get("grade", np.zeros(n)),
+        name=spec.name,
+        where=w,
+    )
 
 
 def scenario_of(spec: str | dict[str, Any]) -> Any:

@@ -9,6 +9,9 @@ from __future__ import annotations
 MAX_TRIP_STEPS = 500_000
 """Time steps of a trip or a drive cycle, estimated before the run (``estimate_steps``; a cycle:
 duration / dt). 500,000 steps: the records take about 85 MB, the run about 0.1 s."""
+MAX_CYCLE_SAMPLES = 200_000
+"""Samples of an inline drive cycle (``POST /cycle`` with ``cycle`` an object): 55 hours at
+1 Hz; the run's time steps are limited by :data:`MAX_TRIP_STEPS` too."""
 MAX_POINTS = 20_000
 """Samples per column of a returned time series (the download has every sample)."""
 MAX_DOWNLOAD_STEPS = MAX_TRIP_STEPS

@@ -1,6 +1,6 @@
-"""Endpoints of one vehicle: presets, the demo trip, a trip on a route, a drive cycle, their
-downloads, the maximum speed and the force diagram (``tractive presets|demo|run|cycle|vmax|
-forces``). The numbers are the library's (:mod:`tractive.drive.report`); the endpoints are plain
+"""Endpoints of one vehicle: presets, the demo trip, a trip on a route, a drive cycle (built in
+or inline), their downloads, the acceleration run, the maximum speed and the force diagram
+(``tractive presets|demo|run|cycle|accel|vmax|forces``). The numbers are the library's (:mod:`tractive.drive.report`); the endpoints are plain
 ``def`` functions, which FastAPI runs in its thread pool, so that users do not wait for each
 other."""
 
@@ -23,7 +23,7 @@ from tractive.web.inputs import (
     route_of,
     vehicle_of,
 )
-from tractive.web.schemas import CycleIn, ForcesIn, SeriesIn, TripIn, VmaxIn
+from tractive.web.schemas import AccelIn, CycleIn, ForcesIn, SeriesIn, TripIn, VmaxIn
 
 router = APIRouter()
 
@@ -226,6 +226,31 @@ def cycle_download(body: CycleIn, format: Annotated[Format, Query()] = "csv") ->
     """Every sample of the drive cycle (the columns of ``tractive cycle --out``'s CSV)."""
     with Inputs() as u:
         return download(run_cycle(body, u), format, "cycle")
+
+
+# ---- acceleration --------------------------------------------------------------------------
+@router.post("/accel", summary="Full-throttle acceleration (tractive accel)")
+def accel(body: AccelIn) -> Response:
+    """The time and distance to a speed at full traction (e.g. 0-100 km/h) and, per speed band,
+    the traction limit that binds (power, motor force, effort curve, adhesion): ``tractive
+    accel --json``'s answer. The run lasts at most 600 s, so at most 500,000 time steps (work
+    limit: dt >= 0.0012 s)."""
+    from tractive.drive.accel import MAX_RUN_TIME, acceleration_run
+    from tractive.drive.options import check_dt
+    from tractive.drive.report import accel_report
+
+    with Inputs() as u:
+        v = u.fields(body)
+        check_work("dt", MAX_RUN_TIME / check_dt(v["dt"]), L.MAX_TRIP_STEPS, "time steps")
+        run = acceleration_run(
+            vehicle_of(body.vehicle),
+            v["to_speed"],
+            from_speed=v["from_speed"],
+            grade=v["grade"],
+            band=v["band"],
+            dt=v["dt"],
+        )
+    return json_response(accel_report(run))
 
 
 # ---- forces --------------------------------------------------------------------------------

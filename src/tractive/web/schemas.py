@@ -10,7 +10,16 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, StrictFloat, StrictInt, StrictStr
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Discriminator,
+    Field,
+    StrictFloat,
+    StrictInt,
+    StrictStr,
+    Tag,
+)
 
 from tractive.web import limits as L
 
@@ -91,11 +100,44 @@ class TripIn(SeriesIn):
     head_wind: Number = quantity("0 km/h", "km/h", "Wind against the travel; negative: tail wind")
 
 
+Numbers = list[StrictFloat | StrictInt]
+
+
+class CycleData(Body):
+    """An inline drive cycle: the speed trace as arrays of numbers with their units (the
+    columns of a cycle CSV, ``time_s,speed_mps[,grade]``), at most
+    ``limits.MAX_CYCLE_SAMPLES`` samples."""
+
+    name: StrictStr = Field("inline", description="The cycle's name (in the answer)")
+    time: Numbers = Field(
+        description=f"Times, increasing, in time_unit; at least 2 and at most "
+        f"{L.MAX_CYCLE_SAMPLES:,} samples (work limit)"
+    )
+    speed: Numbers = Field(description="Speeds >= 0, in speed_unit, one per time")
+    grade: Numbers | None = Field(
+        None, description="Grades (rise over run) in grade_unit, one per time; default 0"
+    )
+    time_unit: StrictStr = Field("s", description="Unit of the times, e.g. s, min")
+    speed_unit: StrictStr = Field("km/h", description="Unit of the speeds, e.g. km/h, m/s, mph")
+    grade_unit: StrictStr = Field("%", description="Unit of the grades, e.g. %, permille, 1")
+
+
+def _cycle_kind(value: Any) -> str:
+    return "name" if isinstance(value, str) else "data"
+
+
 class CycleIn(SeriesIn):
     """A vehicle following a drive cycle (``tractive cycle``); hybrids charge-balanced."""
 
     vehicle: Spec = Field("car", description=VEHICLE)
-    cycle: StrictStr = Field("udds", description="A built-in cycle: udds, hwfet, us06, wltc")
+    cycle: Annotated[
+        Annotated[StrictStr, Tag("name")] | Annotated[CycleData, Tag("data")],
+        Discriminator(_cycle_kind),  # an error in an inline cycle names its own field
+    ] = Field(
+        "udds",
+        description="A built-in cycle (udds, hwfet, us06, wltc: GET /api/v1/presets/cycles) or "
+        "an inline cycle: time and speed arrays with their units, optional grade",
+    )
     dt: Number = quantity("1 s", "s", "Time step, in [0.0001, 10] s")
     head_wind: Number = quantity("0 km/h", "km/h", "Wind against the travel; negative: tail wind")
 
@@ -106,6 +148,22 @@ class VmaxIn(Body):
     vehicle: Spec = Field("urban-bus", description=VEHICLE)
     grade: Number = quantity("0 %", "percent", "Grade (rise over run)")
     cap: bool = Field(False, description="Cap at the vehicle's line speed VL")
+
+
+class AccelIn(Body):
+    """A full-throttle acceleration run (``tractive accel``)."""
+
+    vehicle: Spec = Field("car", description=VEHICLE)
+    to_speed: Number = quantity("100 km/h", "km/h", "Target speed, in (0, 540] km/h")
+    from_speed: Number = quantity("0 km/h", "km/h", "Start speed, below to_speed")
+    grade: Number = quantity("0 %", "percent", "Grade (rise over run)")
+    band: Number = quantity("20 km/h", "km/h", "Width of the speed bands, in [0.36, 540] km/h")
+    dt: Number = quantity(
+        "0.05 s",
+        "s",
+        f"Time step, in [0.001, 1] s; the run lasts at most 600 s, so at most "
+        f"{L.MAX_TRIP_STEPS:,} steps (work limit): dt >= {600 / L.MAX_TRIP_STEPS:g} s",
+    )
 
 
 class ForcesIn(Body):
