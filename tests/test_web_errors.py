@@ -105,8 +105,12 @@ BAD = [
     ("/cycle", {"cycle": {"time": [0, 1, 1], "speed": [0, 5, 9]}}, "time", "sample 2"),
     ("/cycle", {"cycle": {"time": [0, 1, 2], "speed": [0, -5, 9]}}, "speed", ">= 0 km/h"),
     ("/cycle", {"cycle": {"time": [0, 1, 2], "speed": [0, 5]}}, "speed", "one value per time"),
-    ("/cycle", {"cycle": {"time": [0, 1], "speed": [0, 5], "speed_unit": "kg"}}, "speed_unit",
-     "m/s"),  # fmt: skip
+    (
+        "/cycle",
+        {"cycle": {"time": [0, 1], "speed": [0, 5], "speed_unit": "kg"}},
+        "speed_unit",
+        "m/s",
+    ),
     ("/cycle", {"cycle": {"time": [0, 1], "speed": [0, 5], "grade": [0, 90]}}, "grade", "%"),
     ("/cycle", {"cycle": {"time": [0, 1], "speed": [0, "fast"]}}, "speed", ""),
     ("/cycle", {"cycle": {"time": [0, 1], "speed": [0, 5], "sped": 1}}, "sped", ""),
@@ -151,11 +155,10 @@ LIMITS = [
     ("/cycle", {"cycle": "udds", "dt": "1 ms"}, "dt", "time steps"),
     (
         "/cycle",
-        {"cycle": {"time": list(range(L.MAX_CYCLE_SAMPLES + 1)),
-                   "speed": [0] * (L.MAX_CYCLE_SAMPLES + 1)}},
+        {"cycle": {"time": list(range(L.MAX_CYCLE_SAMPLES + 1)), "speed": [0] * 2}},
         "time",
         "samples",
-    ),  # fmt: skip
+    ),
     ("/cycle", {"cycle": {"time": [0, 100_000], "speed": [0, 0]}, "dt": "0.1 s"}, "dt", "steps"),
     ("/accel", {"dt": "0.001 s"}, "dt", "time steps"),
     (

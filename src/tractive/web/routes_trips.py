@@ -1,6 +1,7 @@
 """Endpoints of one vehicle: presets, the demo trip, a trip on a route, a drive cycle (built in
 or inline), their downloads, the acceleration run, the maximum speed and the force diagram
-(``tractive presets|demo|run|cycle|accel|vmax|forces``). The numbers are the library's (:mod:`tractive.drive.report`); the endpoints are plain
+(``tractive presets|demo|run|cycle|accel|vmax|forces``). The numbers are the library's
+(:mod:`tractive.drive.report`); the endpoints are plain
 ``def`` functions, which FastAPI runs in its thread pool, so that users do not wait for each
 other."""
 
