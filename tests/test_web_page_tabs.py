@@ -209,24 +209,30 @@ def move(browser, slider_id: str, to: float) -> None:
     )
 
 
+MOVE_AND_WAIT = """
+const [id, value, done] = arguments;
+window.addEventListener("tractive-latency", () => done(window.tractive.latency.at(-1)), {once: true});
+const e = document.getElementById(id);
+e.value = value;
+e.dispatchEvent(new Event("input"));
+"""
+"""Move a slider and wait in the page for its redrawn plot (no polling from the test)."""
+
+
 def latency_of_moves(browser, slider_id: str, values) -> list[float]:
-    """Milliseconds from each slider move to its redrawn plot (the page measures them: the
-    API's answer and the redraw), printed; the first move warms up and is not counted."""
-    out = []
-    for v in values:
-        n = browser.execute_script("return window.tractive.latency.length")
-        move(browser, slider_id, v)
-        wait(browser, f"window.tractive.latency.length > {n}", 10, "the plot to redraw")
-        out.append(browser.execute_script("return window.tractive.latency.at(-1)"))
+    """Milliseconds from each slider move (its input event, as dragging fires) to its redrawn
+    plot, as the page measures them (``performance.now``: the API's answer and the redraw),
+    printed; the first move warms up and is not counted."""
+    out = [browser.execute_async_script(MOVE_AND_WAIT, slider_id, str(v)) for v in values]
     text = ", ".join(f"{m['ms']:.0f} ({m['api_ms']:.0f} + {m['draw_ms']:.0f})" for m in out)
     print(f"{slider_id}: move -> redrawn plot (API + redraw) {text} ms")
     return [m["ms"] for m in out[1:]]
 
 
 def assert_fast(ms: list[float]) -> None:
-    """Sliders update the plots within 200 ms: the median move, with a margin of 2x for the
-    slowest on a shared machine."""
-    assert sorted(ms)[len(ms) // 2] < 200 and max(ms) < 400, ms
+    """Sliders update the plots within 200 ms: every move, from its input event to the
+    redrawn plot."""
+    assert max(ms) <= 200, ms
 
 
 def test_capacity_tab(browser, page_server):

@@ -20,7 +20,7 @@ def default_workers() -> int:
     """One server process per core this process may run on (``os.sched_getaffinity``), at
     most :data:`MAX_WORKERS`: a request is Python work under its process's GIL, so a second
     process uses a second core; more processes than cores only add memory (each imports
-    numpy, pandas and the compiled kernels, about 150 MB)."""
+    numpy, pandas and the compiled kernels, about 300 MB resident)."""
     try:
         cores = len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover - not on Linux

@@ -143,8 +143,7 @@ export class Panel {
   constructor(spec, tab) {
     this.spec = spec;
     this.tab = tab;
-    this.inflight = false;
-    this.pending = null;
+    this.controller = null; // of the request that is out
     this.inputs = {};
     const p = `cap.${spec.id}.`;
     this.prefix = p;
@@ -200,35 +199,36 @@ export class Panel {
   }
 
   request(t0 = performance.now()) {
-    // One request at a time: a move while one is out waits, and only the latest is sent.
-    this.pending = t0;
-    if (!this.inflight) this.send();
+    // The latest move wins: a request still out for an older one is aborted (its answer would
+    // be stale), so a move waits for its own answer only.
+    if (this.controller) this.controller.abort();
+    this.controller = new AbortController();
+    this.send(t0, this.controller);
   }
 
-  async send() {
-    const t0 = this.pending;
-    this.pending = null;
-    this.inflight = true;
+  async send(t0, controller) {
     try {
       const t1 = performance.now();
-      const r = await api(`${this.spec.path}?curve=${this.spec.curve || CURVE}`, this.body());
+      const r = await api(`${this.spec.path}?curve=${this.spec.curve || CURVE}`, this.body(), undefined, controller.signal);
+      if (controller !== this.controller) return;
       const t2 = performance.now();
       this.result = r;
       showError(this.tab.error, null);
       await this.draw(r);
+      if (controller !== this.controller) return;
       const t3 = performance.now();
       window.tractive.latency.push({ panel: this.spec.id, ms: t3 - t0, api_ms: t2 - t1, draw_ms: t3 - t2 });
+      window.dispatchEvent(new CustomEvent("tractive-latency"));
     } catch (e) {
-      showError(this.tab.error, e);
+      if (e.name !== "AbortError") showError(this.tab.error, e);
     } finally {
-      this.inflight = false;
-      if (this.pending !== null) this.send();
+      if (controller === this.controller) this.controller = null;
     }
   }
 
   idle() {
-    // Resolves when no request of this panel is out or waiting.
-    return new Promise((ok) => { const w = () => (this.inflight || this.pending !== null ? setTimeout(w, 20) : ok()); w(); });
+    // Resolves when no request of this panel is out.
+    return new Promise((ok) => { const w = () => (this.controller ? setTimeout(w, 20) : ok()); w(); });
   }
 
   async draw(r) {

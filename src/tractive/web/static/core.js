@@ -15,8 +15,9 @@ function message(status, data) {
   return typeof d === "string" ? d : `HTTP ${status}`;
 }
 
-export async function api(path, body, method) {
-  const init = { method: method || (body === undefined ? "GET" : "POST"), headers: {} };
+export async function api(path, body, method, signal) {
+  // signal: an AbortController's, to cancel a request that a newer one makes stale.
+  const init = { method: method || (body === undefined ? "GET" : "POST"), headers: {}, signal };
   if (body !== undefined) {
     init.headers["Content-Type"] = "application/json";
     init.body = JSON.stringify(body);
