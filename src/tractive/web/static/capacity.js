@@ -3,7 +3,7 @@
 // fixed or moving block and dwell (§2.5.5), signalised approaches, levels of service and the
 // mode comparison. Sliders ask the API (?curve=N) at each move and redraw; the time from the
 // move to the redrawn plot is kept in window.tractive.latency (the browser test reads it).
-import { api, axis, columnsOf, downloads, el, fmt, get, plot, set, showError, table, valueCell } from "./core.js";
+import { Tab, api, axis, columnsOf, downloads, el, fmt, get, plot, set, showError, table, valueCell } from "./core.js";
 
 const CURVE = 200;
 const NONE = "none";
@@ -246,10 +246,9 @@ export class Panel {
 
 // A tab of slider panels (Capacity, Queues): its root, the presets, and the page-wide list of
 // slider-move latencies that the browser tests read.
-export class SliderTab {
+export class SliderTab extends Tab {
   constructor(root, presets) {
-    this.root = root;
-    this.presets = presets;
+    super(root, presets);
     if (!window.tractive.latency) window.tractive.latency = [];
   }
 }

@@ -233,3 +233,22 @@ export async function readUpload(input, kind) {
   if (!file) return null;
   return api(`/files/${kind}`, { text: await file.text(), filename: file.name });
 }
+
+// ---- tabs -----------------------------------------------------------------------------------
+export class Tab {
+  // A tab of the page: its root element and the presets (GET /api/v1/presets).
+  constructor(root, presets) {
+    this.root = root;
+    this.presets = presets;
+  }
+
+  resultParts(id, plots) {
+    // The parts of a tab's results: the error line `${id}-error`, the summary `${id}-summary`,
+    // the plots {name: extra class} as this.plots[name] (`${id}-${name}`), the downloads bar.
+    this.error = el("div", { class: "error", hidden: true, id: `${id}-error` });
+    this.summary = el("div", { id: `${id}-summary` });
+    this.plots = Object.fromEntries(Object.entries(plots).map(([name, extra]) =>
+      [name, el("div", { class: extra ? `plot ${extra}` : "plot", id: `${id}-${name}` })]));
+    this.bar = el("div");
+  }
+}

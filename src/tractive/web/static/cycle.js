@@ -2,7 +2,7 @@
 // speed trace with the samples it cannot follow marked, the test's phases, the energies.
 import { VehicleEditor } from "./editors.js";
 import {
-  api, axis, bodyValue, busy, columnsOf, downloads, el, field, get, plot, schema, set, table,
+  Tab, api, axis, bodyValue, busy, columnsOf, downloads, el, field, get, plot, schema, set, table,
 } from "./core.js";
 import { ENERGIES, SUMMARY, energyTraces, summaryTable } from "./trip.js";
 
@@ -19,10 +19,9 @@ const PHASE_COLUMNS = [
   ["tank_energy_kwh", "tank [kWh]"], ["tank_energy_kwh_per_100km", "tank [kWh/100 km]"],
 ];
 
-export class CycleTab {
+export class CycleTab extends Tab {
   constructor(root, presets) {
-    this.root = root;
-    this.presets = presets;
+    super(root, presets);
     this.timer = null;
   }
 
@@ -40,16 +39,12 @@ export class CycleTab {
       OPTIONS.map((k) => field(`c.${k}`, props[k], get(`c.${k}`, props[k].default), (v) => {
         set(`c.${k}`, String(v), String(props[k].default)); change();
       })));
-    this.error = el("div", { class: "error", hidden: true, id: "cycle-error" });
-    this.summary = el("div", { id: "cycle-summary" });
+    this.resultParts("cycle", { speed: "", energy: "" });
     this.phases = el("div", { id: "cycle-phases" });
-    this.speed = el("div", { class: "plot", id: "cycle-speed" });
-    this.energy = el("div", { class: "plot", id: "cycle-energy" });
-    this.bar = el("div");
     this.root.append(
       el("div", { class: "controls" }, this.veh.element, opts,
         el("button", { type: "button", id: "cycle-run", class: "run", text: "Run", onclick: () => this.run() })),
-      el("div", { class: "results" }, this.error, this.summary, this.speed, this.phases, this.energy, this.bar));
+      el("div", { class: "results" }, this.error, this.summary, this.plots.speed, this.phases, this.plots.energy, this.bar));
     await this.veh.load();
   }
 
@@ -82,7 +77,7 @@ export class CycleTab {
       line: { width: 0 }, fillcolor: i % 2 ? "#eef3fb" : "#fbf6ea", opacity: 1,
     }));
     const labels = rows.map((p) => ({ x: (p.start_s + p.end_s) / 2, y: 1.0, xref: "x", yref: "y domain", yanchor: "bottom", text: p.phase, showarrow: false }));
-    await plot(this.speed, [
+    await plot(this.plots.speed, [
       { x: c.time_s, y: c.target_speed_mps.map((v) => v * 3.6), name: "cycle trace", type: "scatter", mode: "lines", line: { color: "#1f77b4", dash: "dash", width: 1 } },
       { x: c.time_s, y: c.speed_kmh, name: "vehicle speed v", type: "scatter", mode: "lines", line: { color: "#111", width: 1.4 } },
       { x: missed.map((i) => c.time_s[i]), y: missed.map((i) => c.speed_kmh[i]), name: `cannot follow (${missed.length} samples)`, type: "scatter", mode: "markers", marker: { symbol: "x", color: "#d62728", size: 7 } },
@@ -90,12 +85,12 @@ export class CycleTab {
       title: { text: `${s.vehicle} on ${s.route}: ${s.trace_missed_samples} samples missed (status ${s.status})` },
       xaxis: axis("time t [s]"), yaxis: axis("speed v [km/h]", { rangemode: "tozero" }), shapes: bands, annotations: labels, height: 440,
     });
-    await plot(this.energy, energyTraces(c, "solid", ""), {
+    await plot(this.plots.energy, energyTraces(c, "solid", ""), {
       title: { text: `Cumulative energies (seed Fig. 2.8); residual ${r.ledger.balance_residual_j.toExponential(2)} J` },
       xaxis: axis("time t [s]"), yaxis: axis("cumulative energy [kWh]"), height: 400,
     });
     this.bar.replaceChildren(
-      downloads({ name: "cycle", file: (f) => [`/cycle/download?format=${f}`, this.body()], plots: [[this.speed, "speed"], [this.energy, "energy"]] }),
+      downloads({ name: "cycle", file: (f) => [`/cycle/download?format=${f}`, this.body()], plots: [[this.plots.speed, "speed"], [this.plots.energy, "energy"]] }),
       rows.length ? downloads({ name: "cycle-phases", table: () => columnsOf(rows) }) : "");
   }
 }

@@ -25,28 +25,69 @@ function fromText(text, original) {
   return text;
 }
 
-export class VehicleEditor {
-  constructor(prefix, names, fallback, onchange) {
+class PresetEditor {
+  // A preset picker with an upload, shared by the vehicle and the route editors: `kind` names
+  // the state key and the upload's kind (POST /files/{kind}), `cleared` the state keys a chosen
+  // preset resets, `details` the editor's body.
+  constructor({ prefix, kind, legend, names, fallback, onchange, choice, accept, label, cleared, details }) {
     this.p = prefix;
-    this.names = names;
+    this.kind = kind;
     this.fallback = fallback;
     this.onchange = onchange;
-    this.base = null; // the preset's or the file's keys
-    this.select = el("select", { id: `${prefix}vehicle` },
-      names.map((n) => el("option", { value: n, text: n })), el("option", { value: "upload", text: "uploaded file…" }));
-    this.file = el("input", { type: "file", accept: ".toml", id: `${prefix}vehicle-file` });
+    this.cleared = cleared;
+    this.select = el("select", { id: `${prefix}${kind}` },
+      names.map((n) => el("option", { value: n, text: n })), el("option", { value: "upload", text: choice }));
+    this.file = el("input", { type: "file", accept, id: `${prefix}${kind}-file` });
     this.error = el("div", { class: "error", hidden: true });
-    this.grid = el("div", { class: "keys" });
     this.about = el("p", { class: "about" });
-    this.element = el("fieldset", { class: "editor" }, el("legend", { text: "Vehicle" }),
-      el("div", { class: "row" }, this.select, el("label", { class: "upload", text: "upload TOML " }, this.file)),
-      this.error, this.about, el("details", {}, el("summary", { text: "every parameter (with units)" }), this.grid));
+    this.element = el("fieldset", { class: "editor" }, el("legend", { text: legend }),
+      el("div", { class: "row" }, this.select, el("label", { class: "upload", text: label }, this.file)),
+      this.error, this.about, details);
     this.select.addEventListener("change", () => this.choose(this.select.value));
     this.file.addEventListener("change", () => this.upload());
   }
 
-  get name() { return get(`${this.p}vehicle`, this.fallback); }
+  get name() { return get(`${this.p}${this.kind}`, this.fallback); }
+
+  shownWhileUploading() { return this.name; }
+
+  async choose(name) {
+    if (name === "upload") { this.file.click(); this.select.value = this.shownWhileUploading(); return; }
+    set(`${this.p}${this.kind}`, name, this.fallback);
+    for (const k of this.cleared) set(`${this.p}${k}`, null);
+    await this.load();
+    this.onchange();
+  }
+
+  async upload() {
+    try {
+      const data = await readUpload(this.file, this.kind);
+      if (!data) return;
+      this.uploaded(data);
+      await this.load();
+      this.onchange();
+    } catch (e) { showError(this.error, e); }
+  }
+}
+
+export class VehicleEditor extends PresetEditor {
+  constructor(prefix, names, fallback, onchange) {
+    const grid = el("div", { class: "keys" });
+    super({ prefix, kind: "vehicle", legend: "Vehicle", names, fallback, onchange, choice: "uploaded file…",
+      accept: ".toml", label: "upload TOML ", cleared: ["vedit", "vfile"],
+      details: el("details", {}, el("summary", { text: "every parameter (with units)" }), grid) });
+    this.names = names;
+    this.base = null; // the preset's or the file's keys
+    this.grid = grid;
+  }
+
   get edits() { return getJson(`${this.p}vedit`, {}); }
+
+  uploaded(data) {
+    set(`${this.p}vfile`, data.vehicle);
+    set(`${this.p}vehicle`, "upload", this.fallback);
+    set(`${this.p}vedit`, null);
+  }
 
   async load() {
     const name = this.name;
@@ -55,27 +96,6 @@ export class VehicleEditor {
     if (name === "upload") this.base = getJson(`${this.p}vfile`, null);
     else this.base = (await api(`/presets/vehicles/${encodeURIComponent(name)}`)).vehicle;
     this.draw();
-  }
-
-  async choose(name) {
-    if (name === "upload") { this.file.click(); this.select.value = this.name; return; }
-    set(`${this.p}vehicle`, name, this.fallback);
-    set(`${this.p}vedit`, null);
-    set(`${this.p}vfile`, null);
-    await this.load();
-    this.onchange();
-  }
-
-  async upload() {
-    try {
-      const data = await readUpload(this.file, "vehicle");
-      if (!data) return;
-      set(`${this.p}vfile`, data.vehicle);
-      set(`${this.p}vehicle`, "upload", this.fallback);
-      set(`${this.p}vedit`, null);
-      await this.load();
-      this.onchange();
-    } catch (e) { showError(this.error, e); }
   }
 
   draw() {
@@ -123,27 +143,19 @@ const TABLES = {
   curves: ["from", "radius"],
 };
 
-export class RouteEditor {
+export class RouteEditor extends PresetEditor {
   constructor(prefix, names, fallback, onchange) {
-    this.p = prefix;
-    this.fallback = fallback;
-    this.onchange = onchange;
+    const tables = el("div", { class: "route-tables" });
+    super({ prefix, kind: "route", legend: "Route", names, fallback, onchange, choice: "uploaded or edited…",
+      accept: ".toml,.csv", label: "upload TOML/CSV ", cleared: ["rtable"],
+      details: el("details", {}, el("summary", { text: "stops, dwell, grades, limits" }), tables) });
     this.keys = null;
-    this.select = el("select", { id: `${prefix}route` },
-      names.map((n) => el("option", { value: n, text: n })), el("option", { value: "upload", text: "uploaded or edited…" }));
-    this.file = el("input", { type: "file", accept: ".toml,.csv", id: `${prefix}route-file` });
-    this.error = el("div", { class: "error", hidden: true });
-    this.tables = el("div", { class: "route-tables" });
-    this.about = el("p", { class: "about" });
-    this.element = el("fieldset", { class: "editor" }, el("legend", { text: "Route" }),
-      el("div", { class: "row" }, this.select, el("label", { class: "upload", text: "upload TOML/CSV " }, this.file)),
-      this.error, this.about,
-      el("details", {}, el("summary", { text: "stops, dwell, grades, limits" }), this.tables));
-    this.select.addEventListener("change", () => this.choose(this.select.value));
-    this.file.addEventListener("change", () => this.upload());
+    this.tables = tables;
   }
 
-  get name() { return get(`${this.p}route`, this.fallback); }
+  shownWhileUploading() { return getJson(`${this.p}rtable`) ? "upload" : this.name; }
+
+  uploaded(data) { set(`${this.p}rtable`, data.route); }
 
   async load() {
     showError(this.error, null);
@@ -151,24 +163,6 @@ export class RouteEditor {
     this.select.value = table ? "upload" : this.name;
     this.keys = table || (await api(`/presets/routes/${encodeURIComponent(this.name)}`)).route;
     this.draw();
-  }
-
-  async choose(name) {
-    if (name === "upload") { this.file.click(); this.select.value = getJson(`${this.p}rtable`) ? "upload" : this.name; return; }
-    set(`${this.p}route`, name, this.fallback);
-    set(`${this.p}rtable`, null);
-    await this.load();
-    this.onchange();
-  }
-
-  async upload() {
-    try {
-      const data = await readUpload(this.file, "route");
-      if (!data) return;
-      set(`${this.p}rtable`, data.route);
-      await this.load();
-      this.onchange();
-    } catch (e) { showError(this.error, e); }
   }
 
   draw() {

@@ -2,7 +2,7 @@
 // polled for its progress, cancellable); then the time-space diagram with the lights' red and
 // green phases (POST /microsim/layout), the detector flows, the fundamental diagram measured
 // by the detectors, the collisions (must be 0) and every table as a download.
-import { api, axis, downloads, el, fmt, get, getJson, plot, readUpload, set, showError, table } from "./core.js";
+import { Tab, api, axis, downloads, el, fmt, get, getJson, plot, readUpload, set, showError, table } from "./core.js";
 
 const TABLES = ["vehicles", "detectors", "sections", "queues", "trajectories"];
 const SUMMARY = [
@@ -30,10 +30,9 @@ function byVehicle(cols, length, ring) {
   return [x, y];
 }
 
-export class MicrosimTab {
+export class MicrosimTab extends Tab {
   constructor(root, presets) {
-    this.root = root;
-    this.presets = presets;
+    super(root, presets);
     this.job = null;
   }
 
@@ -61,15 +60,8 @@ export class MicrosimTab {
     this.progress = el("progress", { id: "sim-progress", max: 1, value: 0 });
     this.state = el("div", { id: "sim-state" });
     this.cancelButton = el("button", { type: "button", id: "sim-cancel", text: "Cancel", disabled: true, onclick: () => this.cancel() });
-    this.error = el("div", { class: "error", hidden: true, id: "sim-error" });
-    this.summary = el("div", { id: "sim-summary" });
+    this.resultParts("sim", { timespace: "tall", detectors: "", fundamental: "" });
     this.tables = el("div", { id: "sim-tables" });
-    this.plots = {
-      timespace: el("div", { class: "plot tall", id: "sim-timespace" }),
-      detectors: el("div", { class: "plot", id: "sim-detectors" }),
-      fundamental: el("div", { class: "plot", id: "sim-fundamental" }),
-    };
-    this.bar = el("div");
     this.root.append(
       el("div", { class: "controls" },
         el("fieldset", {}, el("legend", { text: "Scenario" }), el("div", { class: "row" }, this.select,

@@ -3,7 +3,7 @@
 // (Fig. 2.8), the ledger with its balance residual; two settings A and B side by side.
 import { RouteEditor, VehicleEditor } from "./editors.js";
 import {
-  api, axis, bodyValue, busy, columnsOf, downloads, el, field, get, plot, schema, set, valueCell,
+  Tab, api, axis, bodyValue, busy, columnsOf, downloads, el, field, get, plot, schema, set, valueCell,
 } from "./core.js";
 
 const PHASE_COLORS = { accelerate: "#8fd18f", cruise: "#9ec9ff", coast: "#ffe08a", brake: "#ff9e9e", dwell: "#d0d0d0" };
@@ -79,10 +79,9 @@ export function summaryTable(id, results, rows) {
       names.map((n) => valueCell(`${id}-${n}-${k}`, results[n].summary[k]))))));
 }
 
-export class TripTab {
+export class TripTab extends Tab {
   constructor(root, presets) {
-    this.root = root;
-    this.presets = presets;
+    super(root, presets);
     this.timer = null;
     this.results = {};
   }
@@ -117,15 +116,8 @@ export class TripTab {
     this.compare = el("input", { type: "checkbox", id: "trip-compare" });
     this.compare.checked = get("trip.compare") === "1";
     this.compare.addEventListener("change", () => { set("trip.compare", this.compare.checked ? "1" : ""); change(); });
-    this.error = el("div", { class: "error", hidden: true, id: "trip-error" });
-    this.summary = el("div", { id: "trip-summary" });
+    this.resultParts("trip", { profile: "tall", forces: "", energy: "" });
     this.ledger = el("div", { id: "trip-ledger" });
-    this.plots = {
-      profile: el("div", { class: "plot tall", id: "trip-profile" }),
-      forces: el("div", { class: "plot", id: "trip-forces" }),
-      energy: el("div", { class: "plot", id: "trip-energy" }),
-    };
-    this.bar = el("div");
     this.root.append(
       el("div", { class: "controls" }, pick,
         el("label", { class: "check" }, this.compare, " compare A and B side by side"),
