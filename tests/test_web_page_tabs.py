@@ -211,7 +211,8 @@ def move(browser, slider_id: str, to: float) -> None:
 
 MOVE_AND_WAIT = """
 const [id, value, done] = arguments;
-window.addEventListener("tractive-latency", () => done(window.tractive.latency.at(-1)), {once: true});
+const last = () => done(window.tractive.latency.at(-1));
+window.addEventListener("tractive-latency", last, {once: true});
 const e = document.getElementById(id);
 e.value = value;
 e.dispatchEvent(new Event("input"));
