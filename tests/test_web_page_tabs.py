@@ -199,16 +199,6 @@ def test_cycle_tab(browser, page_server):
     screenshot(browser, "cycle")
 
 
-def move(browser, slider_id: str, to: float) -> None:
-    """Move a slider (its input event, as dragging fires)."""
-    browser.execute_script(
-        "const e = document.getElementById(arguments[0]); e.value = arguments[1];"
-        "e.dispatchEvent(new Event('input'));",
-        slider_id,
-        str(to),
-    )
-
-
 MOVE_AND_WAIT = """
 const [id, value, done] = arguments;
 const last = () => done(window.tractive.latency.at(-1));
