@@ -494,7 +494,8 @@ class JobManager:
         if self.store.get(job.id).state != "running":  # cancelled before its pid was known
             self._end(process.pid, process)
         else:
-            conn.send((job.spec, str(self.store.table_dir(job.id))))
+            with contextlib.suppress(OSError):  # a dead process: its watcher says it failed
+                conn.send((job.spec, str(self.store.table_dir(job.id))))
         threading.Thread(target=self._watch, args=(job, process, conn), daemon=True).start()
 
     @staticmethod
