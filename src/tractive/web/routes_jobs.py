@@ -10,7 +10,8 @@ from fastapi.responses import Response
 
 from tractive.web import limits as L
 from tractive.web.inputs import Inputs, check_work, dumps, scenario_of
-from tractive.web.jobs import Job, JobManager, QueueFullError
+from tractive.web.jobs import JobManager, QueueFullError
+from tractive.web.jobstore import Job
 from tractive.web.routes_trips import MEDIA, Format, frame_response, json_response
 from tractive.web.schemas import SimJobIn
 
