@@ -119,6 +119,11 @@ def test_trip_tab(browser, page_server):
     assert_shown(browser, "trip-sum-A", lib["summary"], TRIP_KEYS)
     got, _ = value(browser, "trip-ledger-A-balance_residual_j")
     assert got == lib["ledger"]["balance_residual_j"]
+    # the acceleration run of the vehicle (POST /accel), per speed band
+    acc = api(page_server, "/accel", {"vehicle": "electric-bus", "to_speed": "50 km/h"})
+    assert value(browser, "trip-accel-A-time_s")[0] == acc["time_s"]
+    for i, band in enumerate(acc["bands"]):
+        assert value(browser, f"trip-accel-A-{i}-time_s")[0] == band["time_s"]
     # the profile shows the API's series: speed over time, as many points
     speed = browser.execute_script("return document.getElementById('trip-profile').data[0].y")
     assert speed == pytest.approx(lib["series"]["columns"]["speed_kmh"], rel=1e-15)

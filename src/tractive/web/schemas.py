@@ -154,7 +154,7 @@ class AccelIn(Body):
     """A full-throttle acceleration run (``tractive accel``)."""
 
     vehicle: Spec = Field("car", description=VEHICLE)
-    to_speed: Number = quantity("100 km/h", "km/h", "Target speed, in (0, 540] km/h")
+    to_speed: Number = quantity("100 km/h", "km/h", "Target speed (above 0, at most 540 km/h)")
     from_speed: Number = quantity("0 km/h", "km/h", "Start speed, below to_speed")
     grade: Number = quantity("0 %", "percent", "Grade (rise over run)")
     band: Number = quantity("20 km/h", "km/h", "Width of the speed bands, in [0.36, 540] km/h")

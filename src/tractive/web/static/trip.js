@@ -3,12 +3,13 @@
 // (Fig. 2.8), the ledger with its balance residual; two settings A and B side by side.
 import { RouteEditor, VehicleEditor } from "./editors.js";
 import {
-  Tab, api, axis, bodyValue, busy, columnsOf, downloads, el, field, get, plot, schema, set, valueCell,
+  Tab, api, axis, bodyValue, busy, columnsOf, downloads, el, field, fmt, get, plot, schema, set, valueCell,
 } from "./core.js";
 
 const PHASE_COLORS = { accelerate: "#8fd18f", cruise: "#9ec9ff", coast: "#ffe08a", brake: "#ff9e9e", dwell: "#d0d0d0" };
 const SETTING_COLORS = { A: "#111111", B: "#d62728" };
 const OPTIONS = ["dt", "scheme", "coast_distance", "passengers", "head_wind"];
+const ACCEL_TO = "50 km/h"; // the page's default target: every built-in vehicle but the bicycle reaches it
 export const ENERGIES = [
   ["traction_energy_j", "traction WT", "#2ca02c"],
   ["friction_energy_j", "friction WR (rolling + air)", "#ff7f0e"],
@@ -89,6 +90,7 @@ export class TripTab extends Tab {
   async init() {
     const props = await schema("TripIn");
     const forces = await schema("ForcesIn");
+    const accel = { ...(await schema("AccelIn")).to_speed, default: ACCEL_TO };
     this.settings = {};
     const names = this.presets.vehicles.map((v) => v.name);
     const routes = this.presets.routes.map((r) => r.name);
@@ -109,6 +111,10 @@ export class TripTab extends Tab {
       set("trip.grades", v, forces.grades.default);
       change();
     });
+    this.accelTo = field("trip.accel", accel, get("trip.accel", ACCEL_TO), (v) => {
+      set("trip.accel", v, ACCEL_TO);
+      change();
+    });
     const pick = el("div", { class: "row" }, ["A", "B"].map((s) => el("button", {
       type: "button", class: "setting-pick", id: `trip-pick-${s}`, text: `edit setting ${s}`,
       onclick: () => this.show(s),
@@ -118,14 +124,16 @@ export class TripTab extends Tab {
     this.compare.addEventListener("change", () => { set("trip.compare", this.compare.checked ? "1" : ""); change(); });
     this.resultParts("trip", { profile: "tall", forces: "", energy: "" });
     this.ledger = el("div", { id: "trip-ledger" });
+    this.accel = el("div", { id: "trip-accel" });
     this.root.append(
       el("div", { class: "controls" }, pick,
         el("label", { class: "check" }, this.compare, " compare A and B side by side"),
         this.settings.A.box, this.settings.B.box,
         el("fieldset", {}, el("legend", { text: "Force diagram" }), this.grades),
+        el("fieldset", {}, el("legend", { text: "Full-throttle acceleration from 0" }), this.accelTo),
         el("button", { type: "button", id: "trip-run", class: "run", text: "Run", onclick: () => this.run() })),
       el("div", { class: "results" }, this.error, this.summary, this.plots.profile, this.plots.energy,
-        this.plots.forces, el("h3", { text: "Energy ledger" }), this.ledger, this.bar));
+        this.plots.forces, this.accel, el("h3", { text: "Energy ledger" }), this.ledger, this.bar));
     await Promise.all(["A", "B"].flatMap((s) => [this.settings[s].veh.load(), this.settings[s].route.load()]));
     this.show("A");
   }
@@ -157,11 +165,14 @@ export class TripTab extends Tab {
     const grades = get("trip.grades", "") || undefined;
     return busy(this.root, this.error, async () => {
       const out = await Promise.all(which.map(async (s) => {
-        const [trip, forces] = await Promise.all([
+        const vehicle = this.settings[s].veh.spec();
+        const [trip, forces, accel] = await Promise.all([
           api("/trip", this.body(s, { points: 4000, columns: COLUMNS })),
-          api("/forces", { vehicle: this.settings[s].veh.spec(), ...(grades ? { grades } : {}) }),
+          api("/forces", { vehicle, ...(grades ? { grades } : {}) }),
+          // a speed the vehicle cannot reach is said in the table, not as the run's error
+          api("/accel", { vehicle, to_speed: get("trip.accel", ACCEL_TO) }).catch((e) => ({ error: e.message })),
         ]);
-        return [s, { ...trip, forces }];
+        return [s, { ...trip, forces, accel }];
       }));
       this.results = Object.fromEntries(out);
       await this.draw();
@@ -182,6 +193,7 @@ export class TripTab extends Tab {
       el("tbody", {}, keys.map((k) => el("tr", {}, el("td", { text: k.replace(/_(kwh|j)$/, "").replaceAll("_", " ") }),
         el("td", { class: "unit", text: k.endsWith("_kwh") ? "kWh" : k.endsWith("_j") ? "J" : "–" }),
         names.map((n) => valueCell(`trip-ledger-${n}-${k}`, R[n].ledger[k])))))));
+    this.drawAccel();
     await Promise.all([this.drawProfile(), this.drawEnergy(), this.drawForces()]);
     const first = names[0];
     this.bar.replaceChildren(
@@ -189,6 +201,24 @@ export class TripTab extends Tab {
         plots: [[this.plots.profile, "profile"], [this.plots.energy, "energy"], [this.plots.forces, "forces"]] }),
       downloads({ name: "trip-ledger", table: () => columnsOf(keys.map((k) => ({ term: k, ...Object.fromEntries(names.map((n) => [n, R[n].ledger[k]])) }))) }),
     );
+  }
+
+  drawAccel() {
+    // POST /accel: the time to the speed and the traction limit that binds per speed band.
+    const R = this.results;
+    this.accel.replaceChildren(el("h3", { text: "Full-throttle acceleration (tractive accel)" }),
+      ...Object.keys(R).map((n) => {
+        const a = R[n].accel;
+        if (a.error) return el("p", { class: "warning", id: `trip-accel-${n}-error`, text: `${n}: ${a.error}` });
+        const head = el("tr", {}, ["from [km/h]", "to [km/h]", "time [s]", "cumulative [s]", "limit"].map((t) => el("th", { text: t })));
+        const rows = a.bands.map((b, i) => el("tr", {}, ["from_kmh", "to_kmh", "time_s", "cumulative_time_s"]
+          .map((k) => valueCell(`trip-accel-${n}-${i}-${k}`, b[k])), el("td", { text: b.limit })));
+        return el("div", {},
+          el("table", { class: "summary" }, el("tr", {}, el("td", { text: `${n}: ${a.vehicle}, 0–${fmt(a.to_speed_kmh)} km/h in` }),
+            valueCell(`trip-accel-${n}-time_s`, a.time_s), el("td", { text: "s over" }),
+            valueCell(`trip-accel-${n}-distance_m`, a.distance_m), el("td", { text: "m" }))),
+          el("table", { class: "data", id: `trip-accel-${n}` }, el("thead", {}, head), el("tbody", {}, rows)));
+      }));
   }
 
   title(n) {
