@@ -196,25 +196,31 @@ def test_a_job_of_a_script_piped_on_stdin(tmp_path):
     assert out.stdout.strip() == "done None", out.stderr[-2000:]
 
 
-def test_a_server_of_two_workers():
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_server_of_n_workers(workers, tmp_path):
+    """Each new connection goes to one of the workers; the job store's directory is removed
+    when the server is stopped (SIGTERM), also with one worker, where uvicorn re-raises it."""
     port = free_port()
     cmd = [sys.executable, "-c", "from tractive.cli import main; main()", "serve", "--port",
-           str(port), "--workers", "2"]  # fmt: skip
-    server = subprocess.Popen(cmd, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+           str(port), "--workers", str(workers)]  # fmt: skip
+    env = {**_env(), "TMPDIR": str(tmp_path)}
+    server = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     try:
-        assert "2 worker processes" in server.stdout.readline().decode()
+        assert f"{workers} worker process" in server.stdout.readline().decode()
         url = f"http://127.0.0.1:{port}{API}"
         pids: set[int] = set()
         t0 = time.monotonic()
-        while len(pids) < 2:  # each new connection goes to one of the two processes
+        while len(pids) < workers:
             assert time.monotonic() - t0 < 60 and server.poll() is None, f"workers {pids}"
             try:
                 with urllib.request.urlopen(f"{url}/health", timeout=2) as r:
                     health = json.load(r)
-                assert health["workers"] == 2
+                assert health["workers"] == workers
                 pids.add(health["pid"])
             except OSError:
                 time.sleep(0.2)
+        assert len(list(tmp_path.glob("tractive-serve-*"))) == 1
     finally:
         server.terminate()
-        assert server.wait(timeout=30) == 0
+        assert server.wait(timeout=30) in (0, 128 + 15)
+    assert not list(tmp_path.glob("tractive-serve-*"))

@@ -6,6 +6,8 @@ The web package (FastAPI, uvicorn) is imported when the command runs, not for ``
 from __future__ import annotations
 
 import os
+import signal
+import sys
 from typing import Annotated
 
 import typer
@@ -26,6 +28,10 @@ def default_workers() -> int:
     except AttributeError:  # pragma: no cover - not on Linux
         cores = os.cpu_count() or 1
     return max(1, min(cores, MAX_WORKERS))
+
+
+def _exit_on_sigterm(signum: int, frame: object) -> None:
+    sys.exit(128 + signum)  # the shell's code of a process ended by the signal
 
 
 @app.command()
@@ -69,6 +75,8 @@ def serve(
         typer.echo(f"warning: listening on {host}: other machines can reach the API", err=True)
     state = tempfile.mkdtemp(prefix="tractive-serve-")  # the job store of the workers
     os.environ.update({STATE_ENV: state, JOBS_ENV: str(jobs), WORKERS_ENV: str(n)})
+    # uvicorn re-raises the SIGTERM it stopped on once it has shut down: end through `finally`
+    signal.signal(signal.SIGTERM, _exit_on_sigterm)
     try:
         uvicorn.run(
             "tractive.web.app:serve_app",
