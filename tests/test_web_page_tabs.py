@@ -119,6 +119,11 @@ def test_trip_tab(browser, page_server):
     assert_shown(browser, "trip-sum-A", lib["summary"], TRIP_KEYS)
     got, _ = value(browser, "trip-ledger-A-balance_residual_j")
     assert got == lib["ledger"]["balance_residual_j"]
+    # the acceleration run of the vehicle (POST /accel), per speed band
+    acc = api(page_server, "/accel", {"vehicle": "electric-bus", "to_speed": "50 km/h"})
+    assert value(browser, "trip-accel-A-time_s")[0] == acc["time_s"]
+    for i, band in enumerate(acc["bands"]):
+        assert value(browser, f"trip-accel-A-{i}-time_s")[0] == band["time_s"]
     # the profile shows the API's series: speed over time, as many points
     speed = browser.execute_script("return document.getElementById('trip-profile').data[0].y")
     assert speed == pytest.approx(lib["series"]["columns"]["speed_kmh"], rel=1e-15)
@@ -199,34 +204,43 @@ def test_cycle_tab(browser, page_server):
     screenshot(browser, "cycle")
 
 
-def move(browser, slider_id: str, to: float) -> None:
-    """Move a slider (its input event, as dragging fires)."""
-    browser.execute_script(
-        "const e = document.getElementById(arguments[0]); e.value = arguments[1];"
-        "e.dispatchEvent(new Event('input'));",
-        slider_id,
-        str(to),
-    )
+MOVE_AND_WAIT = """
+const [id, value, done] = arguments;
+const last = () => done(window.tractive.latency.at(-1));
+window.addEventListener("tractive-latency", last, {once: true});
+const e = document.getElementById(id);
+e.value = value;
+e.dispatchEvent(new Event("input"));
+"""
+"""Move a slider and wait in the page for its redrawn plot (no polling from the test)."""
 
 
 def latency_of_moves(browser, slider_id: str, values) -> list[float]:
-    """Milliseconds from each slider move to its redrawn plot (the page measures them: the
-    API's answer and the redraw), printed; the first move warms up and is not counted."""
-    out = []
-    for v in values:
-        n = browser.execute_script("return window.tractive.latency.length")
-        move(browser, slider_id, v)
-        wait(browser, f"window.tractive.latency.length > {n}", 10, "the plot to redraw")
-        out.append(browser.execute_script("return window.tractive.latency.at(-1)"))
+    """Milliseconds from each slider move (its input event, as dragging fires) to its redrawn
+    plot, as the page measures them (``performance.now``: the API's answer and the redraw),
+    printed; the first move warms up and is not counted."""
+    out = [browser.execute_async_script(MOVE_AND_WAIT, slider_id, str(v)) for v in values]
     text = ", ".join(f"{m['ms']:.0f} ({m['api_ms']:.0f} + {m['draw_ms']:.0f})" for m in out)
     print(f"{slider_id}: move -> redrawn plot (API + redraw) {text} ms")
     return [m["ms"] for m in out[1:]]
 
 
-def assert_fast(ms: list[float]) -> None:
-    """Sliders update the plots within 200 ms: the median move, with a margin of 2x for the
-    slowest on a shared machine."""
-    assert sorted(ms)[len(ms) // 2] < 200 and max(ms) < 400, ms
+TRIES = 3
+"""Series of slider moves tried at most (:func:`assert_fast`)."""
+
+
+def assert_fast(browser, moves) -> None:
+    """Sliders update the plots within 200 ms: every move of a series, from its input event to
+    the redrawn plot. ``moves``: (slider, values) pairs. A series with a slower move is tried
+    again, at most :data:`TRIES` times in all, so that a moment of load from other processes on
+    this shared 2-core machine does not decide (one slow move in every try does)."""
+    tries = []
+    for _ in range(TRIES):
+        ms = [m for slider, values in moves for m in latency_of_moves(browser, slider, values)]
+        tries.append(ms)
+        if max(ms) <= 200:
+            return
+    raise AssertionError(f"a move took more than 200 ms in each of {TRIES} tries: {tries}")
 
 
 def test_capacity_tab(browser, page_server):
@@ -243,9 +257,8 @@ def test_capacity_tab(browser, page_server):
     assert_shown(browser, "cap-rail", rail, ("capacity_trains_per_h", "headway_s", "limited_by"))
     # sliders: each move redraws within 200 ms (the reaction time of Fig. 2.15's curve)
     n = redraws(browser, "cap-spacing-plot")
-    ms = latency_of_moves(browser, "cap.spacing.reaction_time", [0.6, 0.8, 1.0, 1.2, 1.5, 1.0, 0.7])
-    ms += latency_of_moves(browser, "cap.rail.line_speed", [90, 100, 120, 140, 160])
-    assert_fast(ms)
+    assert_fast(browser, [("cap.spacing.reaction_time", [0.6, 0.8, 1.0, 1.2, 1.5, 1.0, 0.7]),
+                          ("cap.rail.line_speed", [90, 100, 120, 140, 160])])  # fmt: skip
     assert redraws(browser, "cap-spacing-plot") >= n + 6
     spacing = api(page_server, "/capacity/spacing?curve=200", {
         "reaction_time": "0.7 s", "emergency_deceleration": "3 m/s^2",
@@ -269,12 +282,11 @@ def test_queues_tab(browser, page_server):
     keys = ("mean_arrivals", "buffer_vehicles", "overflow_probability",
             "required_buffer_vehicles", "required_buffer_length_m")  # fmt: skip
     assert_shown(browser, "cap-queue", api(page_server, "/queue", body), keys)
-    ms = latency_of_moves(browser, "cap.queue.red_time", [40, 35, 45])
+    assert_fast(browser, [("cap.queue.red_time", [40, 35, 45])])
     lib = api(page_server, "/queue?curve=200", {**body, "red_time": "45 s"})
     assert_shown(browser, "cap-queue", lib, keys)
     plotted = browser.execute_script("return document.getElementById('cap-queue-plot').data[0].y")
     assert plotted == pytest.approx(lib["curve"]["arrival_probability"], rel=1e-15)
-    assert_fast(ms)
     assert "cap.queue.red_time=45" in browser.current_url
     screenshot(browser, "queues")
 

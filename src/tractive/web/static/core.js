@@ -15,8 +15,9 @@ function message(status, data) {
   return typeof d === "string" ? d : `HTTP ${status}`;
 }
 
-export async function api(path, body, method) {
-  const init = { method: method || (body === undefined ? "GET" : "POST"), headers: {} };
+export async function api(path, body, method, signal) {
+  // signal: an AbortController's, to cancel a request that a newer one makes stale.
+  const init = { method: method || (body === undefined ? "GET" : "POST"), headers: {}, signal };
   if (body !== undefined) {
     init.headers["Content-Type"] = "application/json";
     init.body = JSON.stringify(body);
@@ -231,4 +232,23 @@ export async function readUpload(input, kind) {
   const file = input.files[0];
   if (!file) return null;
   return api(`/files/${kind}`, { text: await file.text(), filename: file.name });
+}
+
+// ---- tabs -----------------------------------------------------------------------------------
+export class Tab {
+  // A tab of the page: its root element and the presets (GET /api/v1/presets).
+  constructor(root, presets) {
+    this.root = root;
+    this.presets = presets;
+  }
+
+  resultParts(id, plots) {
+    // The parts of a tab's results: the error line `${id}-error`, the summary `${id}-summary`,
+    // the plots {name: extra class} as this.plots[name] (`${id}-${name}`), the downloads bar.
+    this.error = el("div", { class: "error", hidden: true, id: `${id}-error` });
+    this.summary = el("div", { id: `${id}-summary` });
+    this.plots = Object.fromEntries(Object.entries(plots).map(([name, extra]) =>
+      [name, el("div", { class: extra ? `plot ${extra}` : "plot", id: `${id}-${name}` })]));
+    this.bar = el("div");
+  }
 }
