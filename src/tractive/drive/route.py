@@ -346,8 +346,7 @@ def route_names() -> list[str]:
 @cache
 def route_preset(name: str) -> Route:
     """A built-in route by name (see :func:`route_names`)."""
-    data, where, text = _files.preset_toml("route", "routes", name, "route preset")
-    return Route.from_dict(data, where=where, text=text)
+    return _files.preset_model(Route.from_dict, "route", "routes", name, "route preset")
 
 
 def load_route(spec: str | Path | Route) -> Route:

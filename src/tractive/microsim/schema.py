@@ -333,7 +333,7 @@ def load_scenario(path: str | Path) -> Scenario:
     """Load a scenario TOML file, or a built-in scenario by name (see :func:`scenario_names`)."""
     p = Path(path)
     if not exists(p) and not str(path).endswith(".toml"):
-        data, where, text = _files.preset_toml("scenario", "scenarios", str(path), "scenario")
-        return scenario_from_dict(data, where=where, text=text)
+        name = str(path)
+        return _files.preset_model(scenario_from_dict, "scenario", "scenarios", name, "scenario")
     data, text = read_toml(p, "scenario")
     return scenario_from_dict(data, where=str(p), base=p.parent, text=text)
