@@ -213,7 +213,7 @@ def build(sc: Scenario, specialise: bool = True) -> Arrays:
     XN = np.zeros((M.NX, max(n, 1)))
     vstate = np.zeros(max(n, 1), dtype=M.VSTATE)
     min_gap = np.full(max(n, 1), np.inf)
-    ledger = np.zeros(max(n, 1), dtype=K.LEDGER)
+    ledger = np.zeros(max(n, 1), dtype=M.MLEDGER)
     rt = sc.route
     simple = specialise and (
         all(c.law in ("driver", "cbtc") for c in sc.classes)

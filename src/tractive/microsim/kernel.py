@@ -75,7 +75,7 @@ _copy = _bookkeeping._copy
 
 @njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
 def _book(ledger, i, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta):
-    """Add one step's works (forces in N over ds m) to vehicle i's LEDGER record (seed §2.4.3:
+    """Add one step's works (forces in N over ds m) to vehicle i's MLEDGER record (seed §2.4.3:
     W = Σ F·ds). Regenerated energy (ηrec × electric braking) and auxiliary energy (Paux ×
     time on the line) are derived at the end."""
     wt = ft * ds
@@ -244,8 +244,9 @@ def _update_simple(
 
 @njit(cache=True)
 def _red_positions(lights):
-    """Positions of the LIGHT records that are red in this step, m: the vehicles' decisions
-    scan only these (a green light does not constrain anyone)."""
+    """Positions of the LIGHT records that are red in this step, in increasing order, m: the
+    vehicles' decisions look only at these (a green light does not constrain anyone), from the
+    first one ahead on (:func:`tractive.microsim.laws._red_light`)."""
     n = 0
     for k in range(lights.shape[0]):
         if lights[k]["is_red"]:
@@ -254,7 +255,12 @@ def _red_positions(lights):
     n = 0
     for k in range(lights.shape[0]):
         if lights[k]["is_red"]:
-            red[n] = lights[k]["pos"]
+            xs = lights[k]["pos"]
+            m = n  # insertion sort (a handful of lights)
+            while m > 0 and red[m - 1] > xs:
+                red[m] = red[m - 1]
+                m -= 1
+            red[m] = xs
             n += 1
     return red
 
@@ -348,7 +354,7 @@ ADVANCE_DOC = """Advance the simulation by ``nsteps`` steps; the state after the
     The records are those of :mod:`tractive.microsim.layout`. ``state``: the run (0-d RUN:
     time, active range, next vehicle waiting to enter, step counter, trajectory samples
     written, vehicle updates done). Per vehicle: kinematics X and XN (the second buffer), the
-    VSTATE records, the smallest gap seen (m), class ``cls``, entry time (s) and LEDGER
+    VSTATE records, the smallest gap seen (m), class ``cls``, entry time (s) and MLEDGER
     records. ``fleet``: :class:`~tractive.microsim.layout.Fleet`, ``line``:
     :class:`~tractive.microsim.layout.Line`, ``det``:
     :class:`~tractive.microsim.layout.Detectors`.

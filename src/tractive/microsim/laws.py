@@ -163,6 +163,50 @@ def _command(vt, v, dt, acc, lower, a_cap, aem):
 
 
 @njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
+def _red_light(red, s_loc, v, dt, dec, aem, ring, length, vt, lower, a_cap):
+    """Stop at the nearest red light ahead that a vehicle at ``s_loc`` m, speed v, can still
+    stop at comfortably (service deceleration ``dec``); ``red``: the positions of the red lights
+    in increasing order, m. Lowers the target speed vt to the speed that stops 0.5 m before
+    the stop line within the step (then braking down to −aE is allowed), or, when even that is
+    too late, stops inside the step (``a_cap``). Returns (vt, lower, a_cap).
+
+    Only that light can bind: a farther red light leaves a longer distance, and every one of
+    these speeds grows with the distance, so the farther ones would lower vt (or a_cap) less
+    (a light the vehicle can no longer stop at comfortably, v² > 2·dec·d, is passed: amber).
+    The search starts at the first light beyond s_loc and takes the lights in the order of
+    their distance ahead (on a ring, past the origin, those behind at their distance one lap
+    on), so that a vehicle far from every light does the work of one light, not of all."""
+    nr = red.shape[0]
+    k0 = 0
+    for k in range(nr):  # lights at or behind s_loc (red is sorted)
+        if red[k] <= s_loc:
+            k0 += 1
+    for m in range(nr if ring else nr - k0):
+        k = k0 + m
+        if k >= nr:
+            k -= nr
+        d = red[k] - s_loc  # (xs − s_loc) mod length on a ring: xs and s_loc are in [0, length]
+        if ring and d < 0.0:
+            d += length
+        if d <= 0.0:
+            continue
+        if v * v > 2.0 * dec * d:
+            continue  # cannot stop comfortably any more: passes (amber)
+        g = d - 0.5 * v * dt - 0.5
+        if g <= 0.0:
+            return 0.0, -aem, min(a_cap, -v * v / (2.0 * max(d - 0.5, 1e-12)))
+        hd = 0.5 * dt * dec
+        q = vt + hd
+        if hd * hd + 2.0 * g * dec > q * q * (1.0 + 1e-9):
+            break  # vs > vt by far more than rounding: this light does not bind
+        vs = (math.sqrt(0.25 * dt * dt + 2.0 * g / dec) - 0.5 * dt) * dec
+        if vs < vt:
+            return vs, -aem, a_cap
+        break
+    return vt, lower, a_cap
+
+
+@njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
 def _free_blocks(occ, kb, aspects):
     """Aspect of the signal at the entrance of block kb with n = ``aspects`` aspects, as the
     number k of free blocks from kb on before the first occupied one, at most n − 1: k = 0
@@ -213,29 +257,7 @@ def _control(i, j, gap, X, vstate, c, veh, law, info, s_loc, limit_pos, limit_va
         vt, lower, a_cap = _follow(gap, v, X[X_V, j], law, dt, dec, vt, lower, a_cap)
     # ---- red lights (not for fixed-block trains)
     if kind != LAW_FIXED_BLOCK:
-        for k in range(red.shape[0]):
-            xs = red[k]
-            d = xs - s_loc  # (xs − s_loc) mod length on a ring: xs and s_loc are in [0, length]
-            if ring and d < 0.0:
-                d += length
-            if d <= 0.0:
-                continue
-            if v * v > 2.0 * dec * d:
-                continue  # cannot stop comfortably any more: passes (amber)
-            g = d - 0.5 * v * dt - 0.5
-            if g <= 0.0:
-                a_cap = min(a_cap, -v * v / (2.0 * max(d - 0.5, 1e-12)))
-                vt = 0.0
-                lower = -aem
-                continue
-            hd = 0.5 * dt * dec
-            q = vt + hd
-            if hd * hd + 2.0 * g * dec > q * q * (1.0 + 1e-9):
-                continue  # vs > vt by far more than rounding: this light does not bind
-            vs = (math.sqrt(0.25 * dt * dt + 2.0 * g / dec) - 0.5 * dt) * dec
-            if vs < vt:
-                vt = vs
-                lower = -aem
+        vt, lower, a_cap = _red_light(red, s_loc, v, dt, dec, aem, ring, length, vt, lower, a_cap)
     # ---- stops and timetable
     if law["stops"] and not ring:
         me = vstate[i]

@@ -1,7 +1,7 @@
 """The named records of the microsimulation kernel (no numba here: the model, the build and the
 result read them too). One definition each; the kernel reads fields by name (``law["te"]``),
 as the trip kernels do with :mod:`tractive.physics.records`, whose VEHICLE, STAGE, CURVE,
-GRADE, LIMIT, STOP and LEDGER records the microsimulation shares.
+GRADE, LIMIT and STOP records the microsimulation shares (and LEDGER's field names).
 
 The kernel's arguments (see ``ADVANCE_DOC`` of :mod:`tractive.microsim.kernel`):
 
@@ -9,7 +9,8 @@ The kernel's arguments (see ``ADVANCE_DOC`` of :mod:`tractive.microsim.kernel`):
 * per vehicle, in entry order: the kinematics X = (NX, N) (``X_X``, ``X_V``; double-buffered:
   the hot state stays plain float rows), the smallest gap seen (a plain float array, written
   every step), the rest of the state as :data:`VSTATE` records, the class, the entry time and
-  the :data:`~tractive.physics.records.LEDGER` records;
+  the :data:`MLEDGER` records (the fields of :data:`~tractive.physics.records.LEDGER` the
+  kernel writes);
 * :class:`Fleet` (one row per class): VEHICLE records with their STAGE and CURVE tables,
   the :data:`LAW` records, the timetable (scheduled departure offsets per class and stop) and
   the :data:`TRACE` points of prescribed accelerations;
@@ -125,6 +126,25 @@ VSTATE = np.dtype(
     align=True,
 )
 """The state of a vehicle apart from its kinematics and its smallest gap."""
+
+MLEDGER = np.dtype(
+    [
+        ("traction", F8),  # WT, work of traction at the wheel, J
+        ("motor", F8),  # WM = Σ FT·ds/ηT, J
+        ("roll", F8),  # rolling resistance, J
+        ("air", F8),  # air drag, J
+        ("brake", F8),  # WB, friction brakes, J
+        ("ebrake", F8),  # electric (regenerative) braking at the wheel, J
+        ("grav", F8),  # work against gravity = potential energy Mtot·g·Δh, J
+    ],
+    align=True,
+)
+"""The works the kernel adds up per vehicle and step: the fields of
+:data:`~tractive.physics.records.LEDGER` (same names and meaning) that the microsimulation
+writes (constant efficiency chain: no powertrain or engine fields; regenerated and auxiliary
+energy are derived at the end, see :func:`tractive.microsim.result.full_ledger`). 56 bytes a
+vehicle instead of LEDGER's 152: every step reads and writes each vehicle's record, and at
+100,000 vehicles the unused fields were streamed through memory with it."""
 
 # ---- the run ---------------------------------------------------------------------------------
 RUN = np.dtype(

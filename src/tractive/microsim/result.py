@@ -170,6 +170,15 @@ def _check_final_gaps(sc: Scenario, a: Arrays) -> None:
     np.minimum.at(a.min_gap, followers, gaps)
 
 
+def full_ledger(works: np.ndarray) -> np.ndarray:
+    """:data:`~tractive.physics.records.LEDGER` records of the kernel's
+    :data:`~tractive.microsim.layout.MLEDGER` works (the other fields zero)."""
+    led = np.zeros(works.shape, dtype=K.LEDGER)
+    for name in works.dtype.names or ():
+        led[name] = works[name]
+    return led
+
+
 def _energies(sc: Scenario, a: Arrays, n_in: int) -> tuple[EnergyLedger, np.ndarray]:
     """The energy ledger of the ``n_in`` vehicles that entered (the derived entries
     regenerated = ηrec × electric braking and auxiliary = Paux × time are filled in here; ΔWK
@@ -177,7 +186,7 @@ def _energies(sc: Scenario, a: Arrays, n_in: int) -> tuple[EnergyLedger, np.ndar
     from tractive.drive.result import chain_for
 
     veh, cls, s, x = a.fleet.vehicles, a.cls[:n_in], a.vstate[:n_in], a.X[:, :n_in]
-    led = a.ledger[:n_in]
+    led = full_ledger(a.ledger[:n_in])
     mine = veh[cls]  # the VEHICLE record of each vehicle's class
     if sc.demand.kind == "platoon":
         v_in = np.full(n_in, sc.demand.initial_speed)
