@@ -184,30 +184,39 @@ def _fresh(me, t_in, sched):
 
 
 @njit(cache=True)
-def _begin(state, X, vstate, min_gap, cls, entry_time, fleet, line):
+def _begin(state, X, vstate, min_gap, cls, entry_time, fleet, line, signals):
     """The start of a step: entries, block occupancy, the aspect of every light. Returns
-    (t, first, last): the time and the active vehicles of the step."""
+    (t, first, last): the time and the active vehicles of the step.
+
+    ``entry_time`` None: every vehicle is on the line from the start (a platoon, a ring), and
+    ``signals`` None: the line has neither lights nor blocks (the simple update variants). A
+    None argument makes numba drop the branch before compiling, so that such a run does not
+    compile the entries, the occupancy or the aspects (a first run compiles that much less)."""
     run = state[()]
     k = line.consts[()]
     lights = line.lights
     t = run["now"]
-    if not k["ring"]:
-        _enter(run, t, X, vstate, min_gap, cls, entry_time, fleet, line)
+    if entry_time is not None:
+        if not k["ring"]:
+            _enter(run, t, X, vstate, min_gap, cls, entry_time, fleet, line)
     first = run["first"]
     last = run["last"]
-    if k["block"] > 0.0:
-        _occupancy(first, last, X, cls, fleet.laws, k["block"], line.occupancy)
-    for q in range(lights.shape[0]):  # the aspect of every light for this step
-        lights[q]["is_red"] = _light_red(lights[q], t)
+    if signals is not None:
+        if k["block"] > 0.0:
+            _occupancy(first, last, X, cls, fleet.laws, k["block"], line.occupancy)
+        for q in range(lights.shape[0]):  # the aspect of every light for this step
+            lights[q]["is_red"] = _light_red(lights[q], t)
     run["updates"] += last - first
     return t, first, last
 
 
 @njit(cache=True)
-def _finish(state, t, first, last, old, new, vstate, cls, fleet, line, det, traj, traj_every):
+def _finish(
+    state, t, first, last, old, new, vstate, cls, fleet, line, det, traj, traj_every, signals
+):
     """The end of a step from the old kinematics ``old`` to ``new``: detectors, exits (open
-    line; the final state is kept in both buffers), the longest queue at every light,
-    trajectories, time and step counter."""
+    line; the final state is kept in both buffers), the longest queue at every light
+    (``signals`` None: no lights, see :func:`_begin`), trajectories, time and step counter."""
     run = state[()]
     laws, lights, queues = fleet.laws, line.lights, det.queues
     k = line.consts[()]
@@ -228,7 +237,7 @@ def _finish(state, t, first, last, old, new, vstate, cls, fleet, line, det, traj
             first += 1
         run["first"] = first
     # ---- queues at lights: vehicles stopped in a row behind the stop line
-    if nint > 0:
+    if signals is not None and nint > 0:
         for q in range(lights.shape[0]):
             n = _queue(
                 lights[q]["pos"], first, last, new, cls, laws, ring, length, k["queue_speed"],

@@ -32,7 +32,8 @@ from tractive.physics import records as K
 class Arrays:
     """The kernel's records of one run (``ADVANCE_DOC`` of :mod:`tractive.microsim.kernel`):
     ``args()`` are the arguments after ``nsteps`` and ``state``; ``simple`` and ``plain``
-    choose the update variant."""
+    choose the update variant; ``entries``: vehicles enter during the run (open line, not a
+    platoon)."""
 
     state: np.ndarray
     X: np.ndarray
@@ -50,11 +51,15 @@ class Arrays:
     nsteps: int
     simple: bool
     plain: bool
+    entries: bool
 
     def args(self) -> tuple[Any, ...]:
+        """The entry times go to the kernel only when vehicles enter during the run (``entries``;
+        None otherwise: the kernel then compiles no entries, see ``_begin``)."""
         return (
-            self.X, self.XN, self.vstate, self.min_gap, self.cls, self.entry_time, self.ledger,
-            self.fleet, self.line, self.det, self.traj, self.traj_every,
+            self.X, self.XN, self.vstate, self.min_gap, self.cls,
+            self.entry_time if self.entries else None, self.ledger, self.fleet, self.line,
+            self.det, self.traj, self.traj_every,
         )  # fmt: skip
 
 
@@ -231,6 +236,7 @@ def build(sc: Scenario, specialise: bool = True) -> Arrays:
     return Arrays(
         state, X, XN, vstate, min_gap, cls, entry_time, ledger, fleet, pack_line(sc),
         pack_detectors(sc), traj, int(sc.trajectory_every), nsteps, simple, plain,
+        not sc.ring and sc.demand.kind != "platoon",  # a platoon is placed at t = 0
     )  # fmt: skip
 
 

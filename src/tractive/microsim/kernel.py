@@ -354,13 +354,16 @@ ADVANCE_DOC = """Advance the simulation by ``nsteps`` steps; the state after the
     The records are those of :mod:`tractive.microsim.layout`. ``state``: the run (0-d RUN:
     time, active range, next vehicle waiting to enter, step counter, trajectory samples
     written, vehicle updates done). Per vehicle: kinematics X and XN (the second buffer), the
-    VSTATE records, the smallest gap seen (m), class ``cls``, entry time (s) and MLEDGER
-    records. ``fleet``: :class:`~tractive.microsim.layout.Fleet`, ``line``:
+    VSTATE records, the smallest gap seen (m), class ``cls``, entry time (s; None when no
+    vehicle enters during the run) and MLEDGER records. ``fleet``:
+    :class:`~tractive.microsim.layout.Fleet`, ``line``:
     :class:`~tractive.microsim.layout.Line`, ``det``:
     :class:`~tractive.microsim.layout.Detectors`.
 
     Each step: :func:`_begin` (entries, occupancy, lights), the parallel update of this
-    variant, :func:`_finish` (detectors, exits, queues, trajectories). Detectors accumulate per
+    variant, :func:`_finish` (detectors, exits, queues, trajectories); the streamlined
+    (simple) variants pass None for the lights and blocks they do not have, so that those
+    parts are not compiled. Detectors accumulate per
     interval: point detectors count, speed sum and occupancy time; sections total distance and
     time travelled (Edie); lights the longest queue. ``traj`` (SAMPLE records, when it has
     rows) receives (t, vehicle, x, v, a) every ``traj_every`` steps.
@@ -391,14 +394,17 @@ def advance_simple_plain(
     cur = X
     nxt = XN
     for _ in range(nsteps):
-        t, first, last = _begin(state, cur, vstate, min_gap, cls, entry_time, fleet, line)
+        t, first, last = _begin(state, cur, vstate, min_gap, cls, entry_time, fleet, line, None)
         _step_simple_plain(first, last, t, cur, nxt, min_gap, cls, ledger, fleet, line)
-        _finish(state, t, first, last, cur, nxt, vstate, cls, fleet, line, det, traj, traj_every)
+        _finish(
+            state, t, first, last, cur, nxt, vstate, cls, fleet, line, det, traj, traj_every, None
+        )
         cur, nxt = nxt, cur
     if nsteps % 2 == 1:
         _copy(cur, X)
 
 
+# Deliberately specialised copy of advance_simple_plain (one per variant, see above).
 @njit(cache=True)
 def advance_simple(
     nsteps,
@@ -419,14 +425,17 @@ def advance_simple(
     cur = X
     nxt = XN
     for _ in range(nsteps):
-        t, first, last = _begin(state, cur, vstate, min_gap, cls, entry_time, fleet, line)
+        t, first, last = _begin(state, cur, vstate, min_gap, cls, entry_time, fleet, line, None)
         _step_simple(first, last, t, cur, nxt, min_gap, cls, ledger, fleet, line)
-        _finish(state, t, first, last, cur, nxt, vstate, cls, fleet, line, det, traj, traj_every)
+        _finish(
+            state, t, first, last, cur, nxt, vstate, cls, fleet, line, det, traj, traj_every, None
+        )
         cur, nxt = nxt, cur
     if nsteps % 2 == 1:
         _copy(cur, X)
 
 
+# Deliberately specialised copy of advance_simple_plain (one per variant, see above).
 @njit(cache=True)
 def advance_general_plain(
     nsteps,
@@ -447,14 +456,17 @@ def advance_general_plain(
     cur = X
     nxt = XN
     for _ in range(nsteps):
-        t, first, last = _begin(state, cur, vstate, min_gap, cls, entry_time, fleet, line)
+        t, first, last = _begin(state, cur, vstate, min_gap, cls, entry_time, fleet, line, True)
         _step_general_plain(first, last, t, cur, nxt, vstate, min_gap, cls, ledger, fleet, line)
-        _finish(state, t, first, last, cur, nxt, vstate, cls, fleet, line, det, traj, traj_every)
+        _finish(
+            state, t, first, last, cur, nxt, vstate, cls, fleet, line, det, traj, traj_every, True
+        )
         cur, nxt = nxt, cur
     if nsteps % 2 == 1:
         _copy(cur, X)
 
 
+# Deliberately specialised copy of advance_simple_plain (one per variant, see above).
 @njit(cache=True)
 def advance_general(
     nsteps,
@@ -475,9 +487,11 @@ def advance_general(
     cur = X
     nxt = XN
     for _ in range(nsteps):
-        t, first, last = _begin(state, cur, vstate, min_gap, cls, entry_time, fleet, line)
+        t, first, last = _begin(state, cur, vstate, min_gap, cls, entry_time, fleet, line, True)
         _step_general(first, last, t, cur, nxt, vstate, min_gap, cls, ledger, fleet, line)
-        _finish(state, t, first, last, cur, nxt, vstate, cls, fleet, line, det, traj, traj_every)
+        _finish(
+            state, t, first, last, cur, nxt, vstate, cls, fleet, line, det, traj, traj_every, True
+        )
         cur, nxt = nxt, cur
     if nsteps % 2 == 1:
         _copy(cur, X)
