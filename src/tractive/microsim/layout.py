@@ -28,6 +28,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from tractive.physics.records import LEDGER
+
 F8 = np.float64
 I8 = np.int64
 
@@ -127,18 +129,8 @@ VSTATE = np.dtype(
 )
 """The state of a vehicle apart from its kinematics and its smallest gap."""
 
-MLEDGER = np.dtype(
-    [
-        ("traction", F8),  # WT, work of traction at the wheel, J
-        ("motor", F8),  # WM = Σ FT·ds/ηT, J
-        ("roll", F8),  # rolling resistance, J
-        ("air", F8),  # air drag, J
-        ("brake", F8),  # WB, friction brakes, J
-        ("ebrake", F8),  # electric (regenerative) braking at the wheel, J
-        ("grav", F8),  # work against gravity = potential energy Mtot·g·Δh, J
-    ],
-    align=True,
-)
+MLEDGER_FIELDS = ("traction", "motor", "roll", "air", "brake", "ebrake", "grav")
+MLEDGER = np.dtype([(name, LEDGER.fields[name][0]) for name in MLEDGER_FIELDS], align=True)
 """The works the kernel adds up per vehicle and step: the fields of
 :data:`~tractive.physics.records.LEDGER` (same names and meaning) that the microsimulation
 writes (constant efficiency chain: no powertrain or engine fields; regenerated and auxiliary
