@@ -130,7 +130,7 @@ VSTATE = np.dtype(
 """The state of a vehicle apart from its kinematics and its smallest gap."""
 
 MLEDGER_FIELDS = ("traction", "motor", "roll", "air", "brake", "ebrake", "grav")
-MLEDGER = np.dtype([(name, LEDGER.fields[name][0]) for name in MLEDGER_FIELDS], align=True)
+MLEDGER = np.dtype([(name, LEDGER[name]) for name in MLEDGER_FIELDS], align=True)
 """The works the kernel adds up per vehicle and step: the fields of
 :data:`~tractive.physics.records.LEDGER` (same names and meaning) that the microsimulation
 writes (constant efficiency chain: no powertrain or engine fields; regenerated and auxiliary
