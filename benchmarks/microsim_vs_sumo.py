@@ -80,7 +80,6 @@ import numpy as np
 import tractive as tv
 from tractive import microsim as ms
 from tractive.microsim import layout as M
-from tractive.physics import records as K
 
 HERE = Path(__file__).resolve().parent
 DEFAULT_VENV = HERE / ".sumo-venv"
@@ -204,7 +203,7 @@ def state_bytes_per_vehicle() -> tuple[int, str]:
         f"X ({M.NX}×f8)": M.NX * 8,
         f"XN ({M.NX}×f8)": M.NX * 8,
         f"vstate ({M.VSTATE.itemsize} B) + min gap (f8)": M.VSTATE.itemsize + 8,
-        f"ledger ({K.NLEDGER}×f8)": K.NLEDGER * 8,
+        f"ledger (MLEDGER, {M.MLEDGER.itemsize} B)": M.MLEDGER.itemsize,
         "cls (i8)": 8,
         "entry_time (f8)": 8,
     }
