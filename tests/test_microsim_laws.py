@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tractive.microsim import kernel
+from tractive.microsim import bookkeeping
 from tractive.microsim import layout as M
 from tractive.microsim.laws import _red_light
 from tractive.microsim.result import full_ledger
@@ -74,7 +74,7 @@ def test_red_positions_sorted():
     lights = np.zeros(5, dtype=M.LIGHT)
     lights["pos"] = [400.0, 100.0, 300.0, 200.0, 50.0]
     lights["is_red"] = [True, True, False, True, True]
-    assert list(kernel._red_positions(lights)) == [50.0, 100.0, 200.0, 400.0]
+    assert list(bookkeeping._red_positions(lights)) == [50.0, 100.0, 200.0, 400.0]
 
 
 def test_full_ledger_keeps_the_works_and_zeroes_the_rest():

@@ -265,6 +265,29 @@ def _finish(
 
 
 @njit(cache=True)
+def _red_positions(lights):
+    """Positions of the LIGHT records that are red in this step, in increasing order, m: the
+    vehicles' decisions look only at these (a green light does not constrain anyone), from the
+    first one ahead on (:func:`tractive.microsim.laws._red_light`)."""
+    n = 0
+    for k in range(lights.shape[0]):
+        if lights[k]["is_red"]:
+            n += 1
+    red = np.empty(n)
+    n = 0
+    for k in range(lights.shape[0]):
+        if lights[k]["is_red"]:
+            xs = lights[k]["pos"]
+            m = n  # insertion sort (a handful of lights)
+            while m > 0 and red[m - 1] > xs:
+                red[m] = red[m - 1]
+                m -= 1
+            red[m] = xs
+            n += 1
+    return red
+
+
+@njit(cache=True)
 def _copy(src, dst):
     """dst[:, :] = src (a loop: the slice assignment compiles its shape-error message, ~2 s)."""
     for q in range(src.shape[0]):

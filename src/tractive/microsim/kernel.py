@@ -71,6 +71,7 @@ _control = _laws._control
 _begin = _bookkeeping._begin
 _finish = _bookkeeping._finish
 _copy = _bookkeeping._copy
+_red_positions = _bookkeeping._red_positions
 
 
 @njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
@@ -240,29 +241,6 @@ def _update_simple(
     _book(ledger, i, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta)
     XN[X_X, i] = X[X_X, i] + ds
     XN[X_V, i] = v1
-
-
-@njit(cache=True)
-def _red_positions(lights):
-    """Positions of the LIGHT records that are red in this step, in increasing order, m: the
-    vehicles' decisions look only at these (a green light does not constrain anyone), from the
-    first one ahead on (:func:`tractive.microsim.laws._red_light`)."""
-    n = 0
-    for k in range(lights.shape[0]):
-        if lights[k]["is_red"]:
-            n += 1
-    red = np.empty(n)
-    n = 0
-    for k in range(lights.shape[0]):
-        if lights[k]["is_red"]:
-            xs = lights[k]["pos"]
-            m = n  # insertion sort (a handful of lights)
-            while m > 0 and red[m - 1] > xs:
-                red[m] = red[m - 1]
-                m -= 1
-            red[m] = xs
-            n += 1
-    return red
 
 
 # ---- the step of all vehicles, one entry point per update variant ------------------------------
