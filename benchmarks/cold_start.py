@@ -9,7 +9,7 @@ Each command runs in a fresh process with a fresh, empty numba cache directory (
 * ``tractive demo`` (a route trip: the trip kernel);
 * ``tractive cycle --cycle udds`` (the cycle follower).
 
-Run: python benchmarks/cold_start.py [--repeats 1]
+Run: python benchmarks/cold_start.py [--repeats 1] [--only "sim car-platoon"]
 Prints one row per command: cold seconds, warm seconds, and whether the compile message appeared.
 """
 
@@ -49,11 +49,16 @@ def run(args: list[str], cache: str) -> tuple[float, str]:
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=1, help="cold runs per command (best)")
+    parser.add_argument(
+        "--only", default="", metavar="TEXT", help="only the commands whose text contains TEXT"
+    )
     opts = parser.parse_args(argv)
     load = os.getloadavg()[0]
     print(f"cold start, {os.cpu_count()} CPUs, load average {load:.2f} at the start")
     print(f"{'command':28s} {'cold [s]':>9s} {'warm [s]':>9s} {'goal [s]':>9s}  compile message")
     for label, args, goal in COMMANDS:
+        if opts.only not in label:
+            continue
         colds, said = [], False
         for _ in range(opts.repeats):
             cache = tempfile.mkdtemp(prefix="tractive-cold-")
