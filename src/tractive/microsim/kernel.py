@@ -71,11 +71,12 @@ _control = _laws._control
 _begin = _bookkeeping._begin
 _finish = _bookkeeping._finish
 _copy = _bookkeeping._copy
+_red_positions = _bookkeeping._red_positions
 
 
 @njit(cache=True, inline="always", fastmath=FAST, error_model="numpy")
 def _book(ledger, i, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta):
-    """Add one step's works (forces in N over ds m) to vehicle i's LEDGER record (seed §2.4.3:
+    """Add one step's works (forces in N over ds m) to vehicle i's MLEDGER record (seed §2.4.3:
     W = Σ F·ds). Regenerated energy (ηrec × electric braking) and auxiliary energy (Paux ×
     time on the line) are derived at the end."""
     wt = ft * ds
@@ -242,23 +243,6 @@ def _update_simple(
     XN[X_V, i] = v1
 
 
-@njit(cache=True)
-def _red_positions(lights):
-    """Positions of the LIGHT records that are red in this step, m: the vehicles' decisions
-    scan only these (a green light does not constrain anyone)."""
-    n = 0
-    for k in range(lights.shape[0]):
-        if lights[k]["is_red"]:
-            n += 1
-    red = np.empty(n)
-    n = 0
-    for k in range(lights.shape[0]):
-        if lights[k]["is_red"]:
-            red[n] = lights[k]["pos"]
-            n += 1
-    return red
-
-
 # ---- the step of all vehicles, one entry point per update variant ------------------------------
 # A run compiles only the variant it uses (compiling all four in one parallel function took
 # ~58 s). The per-vehicle update stays inlined into the parallel loop's body (numba IR inlining):
@@ -348,13 +332,16 @@ ADVANCE_DOC = """Advance the simulation by ``nsteps`` steps; the state after the
     The records are those of :mod:`tractive.microsim.layout`. ``state``: the run (0-d RUN:
     time, active range, next vehicle waiting to enter, step counter, trajectory samples
     written, vehicle updates done). Per vehicle: kinematics X and XN (the second buffer), the
-    VSTATE records, the smallest gap seen (m), class ``cls``, entry time (s) and LEDGER
-    records. ``fleet``: :class:`~tractive.microsim.layout.Fleet`, ``line``:
+    VSTATE records, the smallest gap seen (m), class ``cls``, entry time (s; None when no
+    vehicle enters during the run) and MLEDGER records. ``fleet``:
+    :class:`~tractive.microsim.layout.Fleet`, ``line``:
     :class:`~tractive.microsim.layout.Line`, ``det``:
     :class:`~tractive.microsim.layout.Detectors`.
 
     Each step: :func:`_begin` (entries, occupancy, lights), the parallel update of this
-    variant, :func:`_finish` (detectors, exits, queues, trajectories). Detectors accumulate per
+    variant, :func:`_finish` (detectors, exits, queues, trajectories); the streamlined
+    (simple) variants pass None for the lights and blocks they do not have, so that those
+    parts are not compiled. Detectors accumulate per
     interval: point detectors count, speed sum and occupancy time; sections total distance and
     time travelled (Edie); lights the longest queue. ``traj`` (SAMPLE records, when it has
     rows) receives (t, vehicle, x, v, a) every ``traj_every`` steps.
@@ -385,14 +372,17 @@ def advance_simple_plain(
     cur = X
     nxt = XN
     for _ in range(nsteps):
-        t, first, last = _begin(state, cur, vstate, min_gap, cls, entry_time, fleet, line)
+        t, first, last = _begin(state, cur, vstate, min_gap, cls, entry_time, fleet, line, None)
         _step_simple_plain(first, last, t, cur, nxt, min_gap, cls, ledger, fleet, line)
-        _finish(state, t, first, last, cur, nxt, vstate, cls, fleet, line, det, traj, traj_every)
+        _finish(
+            state, t, first, last, cur, nxt, vstate, cls, fleet, line, det, traj, traj_every, None
+        )
         cur, nxt = nxt, cur
     if nsteps % 2 == 1:
         _copy(cur, X)
 
 
+# Deliberately specialised copy of advance_simple_plain (one per variant, see above).
 @njit(cache=True)
 def advance_simple(
     nsteps,
@@ -413,14 +403,17 @@ def advance_simple(
     cur = X
     nxt = XN
     for _ in range(nsteps):
-        t, first, last = _begin(state, cur, vstate, min_gap, cls, entry_time, fleet, line)
+        t, first, last = _begin(state, cur, vstate, min_gap, cls, entry_time, fleet, line, None)
         _step_simple(first, last, t, cur, nxt, min_gap, cls, ledger, fleet, line)
-        _finish(state, t, first, last, cur, nxt, vstate, cls, fleet, line, det, traj, traj_every)
+        _finish(
+            state, t, first, last, cur, nxt, vstate, cls, fleet, line, det, traj, traj_every, None
+        )
         cur, nxt = nxt, cur
     if nsteps % 2 == 1:
         _copy(cur, X)
 
 
+# Deliberately specialised copy of advance_simple_plain (one per variant, see above).
 @njit(cache=True)
 def advance_general_plain(
     nsteps,
@@ -441,14 +434,17 @@ def advance_general_plain(
     cur = X
     nxt = XN
     for _ in range(nsteps):
-        t, first, last = _begin(state, cur, vstate, min_gap, cls, entry_time, fleet, line)
+        t, first, last = _begin(state, cur, vstate, min_gap, cls, entry_time, fleet, line, True)
         _step_general_plain(first, last, t, cur, nxt, vstate, min_gap, cls, ledger, fleet, line)
-        _finish(state, t, first, last, cur, nxt, vstate, cls, fleet, line, det, traj, traj_every)
+        _finish(
+            state, t, first, last, cur, nxt, vstate, cls, fleet, line, det, traj, traj_every, True
+        )
         cur, nxt = nxt, cur
     if nsteps % 2 == 1:
         _copy(cur, X)
 
 
+# Deliberately specialised copy of advance_simple_plain (one per variant, see above).
 @njit(cache=True)
 def advance_general(
     nsteps,
@@ -469,9 +465,11 @@ def advance_general(
     cur = X
     nxt = XN
     for _ in range(nsteps):
-        t, first, last = _begin(state, cur, vstate, min_gap, cls, entry_time, fleet, line)
+        t, first, last = _begin(state, cur, vstate, min_gap, cls, entry_time, fleet, line, True)
         _step_general(first, last, t, cur, nxt, vstate, min_gap, cls, ledger, fleet, line)
-        _finish(state, t, first, last, cur, nxt, vstate, cls, fleet, line, det, traj, traj_every)
+        _finish(
+            state, t, first, last, cur, nxt, vstate, cls, fleet, line, det, traj, traj_every, True
+        )
         cur, nxt = nxt, cur
     if nsteps % 2 == 1:
         _copy(cur, X)

@@ -1,7 +1,7 @@
 """The named records of the microsimulation kernel (no numba here: the model, the build and the
 result read them too). One definition each; the kernel reads fields by name (``law["te"]``),
 as the trip kernels do with :mod:`tractive.physics.records`, whose VEHICLE, STAGE, CURVE,
-GRADE, LIMIT, STOP and LEDGER records the microsimulation shares.
+GRADE, LIMIT and STOP records the microsimulation shares (and LEDGER's field names).
 
 The kernel's arguments (see ``ADVANCE_DOC`` of :mod:`tractive.microsim.kernel`):
 
@@ -9,7 +9,8 @@ The kernel's arguments (see ``ADVANCE_DOC`` of :mod:`tractive.microsim.kernel`):
 * per vehicle, in entry order: the kinematics X = (NX, N) (``X_X``, ``X_V``; double-buffered:
   the hot state stays plain float rows), the smallest gap seen (a plain float array, written
   every step), the rest of the state as :data:`VSTATE` records, the class, the entry time and
-  the :data:`~tractive.physics.records.LEDGER` records;
+  the :data:`MLEDGER` records (the fields of :data:`~tractive.physics.records.LEDGER` the
+  kernel writes);
 * :class:`Fleet` (one row per class): VEHICLE records with their STAGE and CURVE tables,
   the :data:`LAW` records, the timetable (scheduled departure offsets per class and stop) and
   the :data:`TRACE` points of prescribed accelerations;
@@ -26,6 +27,8 @@ from collections import namedtuple
 from typing import NamedTuple
 
 import numpy as np
+
+from tractive.physics.records import LEDGER
 
 F8 = np.float64
 I8 = np.int64
@@ -125,6 +128,15 @@ VSTATE = np.dtype(
     align=True,
 )
 """The state of a vehicle apart from its kinematics and its smallest gap."""
+
+MLEDGER_FIELDS = ("traction", "motor", "roll", "air", "brake", "ebrake", "grav")
+MLEDGER = np.dtype([(name, LEDGER[name]) for name in MLEDGER_FIELDS], align=True)
+"""The works the kernel adds up per vehicle and step: the fields of
+:data:`~tractive.physics.records.LEDGER` (same names and meaning) that the microsimulation
+writes (constant efficiency chain: no powertrain or engine fields; regenerated and auxiliary
+energy are derived at the end, see :func:`tractive.microsim.result.full_ledger`). 56 bytes a
+vehicle instead of LEDGER's 152: every step reads and writes each vehicle's record, and at
+100,000 vehicles the unused fields were streamed through memory with it."""
 
 # ---- the run ---------------------------------------------------------------------------------
 RUN = np.dtype(
