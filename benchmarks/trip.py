@@ -8,6 +8,9 @@ Goals (issue 2, on a 2-core machine): 10 km route < 5 ms, one UDDS < 1 ms, 10,00
 the single-trip goals of the trip brief: 10 km route <= 0.5 ms, one UDDS <= 0.1 ms; issue 10: the
 same for the electric powertrain model (bev-car) beside the old constant chain (car).
 
+The same work timed beside the baseline code (the ratio of the same run, and the goals scaled
+by it) is benchmarks/trip_vs_base.py.
+
 Run: python benchmarks/trip.py
 """
 
@@ -18,6 +21,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+from trip_vs_base import TEN_KM
 
 import tractive.drive.trip as _trip
 from tractive import Route, follow_cycle, follow_cycle_many, simulate, simulate_many
@@ -49,8 +53,10 @@ def split(fn: Callable[[], Any], repeat: int = 7) -> tuple[float, float, int]:
 
         return call
 
-    saved = _trip.route_chunk, _trip.cycle_chunk
-    _trip.route_chunk, _trip.cycle_chunk = timed(saved[0]), timed(saved[1])
+    names = ("route_trip", "route_chunk", "cycle_trip")
+    saved = [getattr(_trip, name) for name in names]
+    for name, kernel in zip(names, saved, strict=True):
+        setattr(_trip, name, timed(kernel))
     whole, alone, steps = [], [], 0
     try:
         for _ in range(repeat):
@@ -61,7 +67,8 @@ def split(fn: Callable[[], Any], repeat: int = 7) -> tuple[float, float, int]:
             alone.append(spent[0])
             steps = int(spent[1])
     finally:
-        _trip.route_chunk, _trip.cycle_chunk = saved
+        for name, kernel in zip(names, saved, strict=True):
+            setattr(_trip, name, kernel)
     return min(whole), min(alone), steps
 
 
@@ -83,15 +90,7 @@ def main() -> None:
         f"= {steps / t_demo / 1e6:.2f} M steps/s (with records and Trip construction)"
     )
 
-    ten = Route.from_dict(
-        {
-            "name": "ten-km",
-            "length": "10 km",
-            "stops": [{"position": f"{x} m", "dwell": "20 s"} for x in range(0, 10001, 625)],
-            "grades": [{"from": "0 m", "grade": "1 %"}, {"from": "5 km", "grade": "-1 %"}],
-            "limits": [{"from": "0 m", "speed": "50 km/h"}],
-        }
-    )
+    ten = Route.from_dict(TEN_KM)
     tr = simulate("electric-bus", ten, dt=0.1)
     t_ten = best_of(lambda: simulate("electric-bus", ten, dt=0.1))
     print(

@@ -11,6 +11,7 @@ import math
 from collections import namedtuple
 
 from tractive._jit import jit_for
+from tractive.physics.records import PH_CRUISE, PH_DWELL
 
 if __name__.endswith("_reference"):
     from tractive.reference import load_map, load_step
@@ -44,6 +45,7 @@ __all__ = [
     "phys_of",
     "prange",
     "resistance",
+    "start_trip",
     "step",
     "tables_of",
     "traction_limits",
@@ -172,6 +174,22 @@ def write_row(
     r["weng"] = weng
 
 
+@njit(cache=True, inline="always")
+def start_trip(veh, run, traj, v0, grade, cosa, vlim, vtarget, eta):
+    """Start one recorded trip: the fresh (zeroed) RUN record at speed v0 (m/s) and the
+    VEHICLE record's initial state of charge, and the initial TRAJ row 0 (at rest or moving at
+    v0 on the first grade, Fgrav = Mtot·g·sin α; limit ``vlim`` and target ``vtarget`` m/s,
+    ηT ``eta``). Done in the kernel: a record field written from Python costs about a
+    microsecond, a tenth of a drive cycle's run."""
+    run["v"] = v0
+    run["v0"] = v0
+    run["vmax"] = v0
+    run["soc"] = veh["bat_soc0"]
+    write_row(traj, 0, 0.0, 0.0, v0, 0.0, 0.0, PH_DWELL if v0 == 0 else PH_CRUISE, 0.0, 0.0, 0.0,
+              0.0, 0.0, veh["mtot"] * G * (grade * cosa), grade, vlim, eta, 1.0, vtarget,
+              run["soc"], 0.0, 0.0, 0.0)  # fmt: skip
+
+
 # ---- electric powertrain ------------------------------------------------------------------------
 # Deliberately spelt out (like every *_of): numba compiles no generic record -> namedtuple
 # conversion (no unpacking of a field list), so each *_of lists its fields in the tuple's order.
@@ -198,21 +216,26 @@ def electric_of(veh, motors):
 
 
 @njit(cache=True, inline="always")
-def ocv(ocv_soc, ocv_v, nocv, soc):
-    """Pack open-circuit voltage Voc(SOC), V: linear between the table's points, constant beyond
-    (the tables are padded to full length with their last point)."""
-    j = 0
-    for i in range(1, nocv):
-        if ocv_soc[i] < soc:
-            j = i
-    j = min(j, nocv - 2)
-    s0 = ocv_soc[j]
-    s1 = ocv_soc[j + 1]
-    u0 = ocv_v[j]
-    u1 = ocv_v[j + 1]
+def ocv(ocv_soc, ocv_v, nocv, soc, j):
+    """(Voc V, cell j): the pack's open-circuit voltage Voc(SOC), linear between the table's
+    points, constant beyond (the tables are padded to full length with their last point), and
+    the cell j of the table it used, the last point below SOC (0 when none), to pass back as
+    the start of the next call's search. Any start in [0, nocv) gives the same cell, since the
+    SOC axis increases (checked by the battery's validator); starting from the last one the
+    search takes a step or two instead of a pass over the table: SOC is on the critical path
+    of every step of an electric trip (it sets the limits of the next step)."""
+    while j + 1 < nocv and ocv_soc[j + 1] < soc:
+        j += 1
+    while j > 0 and not (ocv_soc[j] < soc):
+        j -= 1
+    i = min(j, nocv - 2)
+    s0 = ocv_soc[i]
+    s1 = ocv_soc[i + 1]
+    u0 = ocv_v[i]
+    u1 = ocv_v[i + 1]
     w = (soc - s0) / (s1 - s0)
     w = min(max(w, 0.0), 1.0)
-    return u0 + w * (u1 - u0)
+    return u0 + w * (u1 - u0), j
 
 
 @njit(cache=True, inline="always")

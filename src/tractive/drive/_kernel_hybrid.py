@@ -35,6 +35,7 @@ __all__ = [
     "book_parallel",
     "book_powertrain",
     "book_series",
+    "generator_power",
     "hybrid_of",
     "parallel_power",
     "series_power",
@@ -48,6 +49,8 @@ engine-on threshold (W, at the engine's output), the electric launch speed (m/s)
 motor's power limit (W) and its force limit as the engine's generator (N)."""
 
 
+# Deliberately spelt out (like every *_of): numba compiles no generic record -> namedtuple
+# conversion (no unpacking of a field list), so each *_of lists its fields in the tuple's order.
 @njit(cache=True, inline="always")
 def hybrid_of(veh):
     """:class:`Hybrid` of a VEHICLE record."""
@@ -55,6 +58,15 @@ def hybrid_of(veh):
         veh["hy_mode"], veh["hy_eta_gen"], veh["hy_soc_t"], veh["hy_k"], veh["hy_pbest"],
         veh["hy_pon"], veh["hy_vlaunch"], veh["hy_pmot"], veh["hy_fgen"],
     )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def generator_power(hy, g):
+    """The largest power a hybrid's engine adds to the DC bus for the electric traction limit
+    (:func:`~tractive.drive._kernel_common.electric_limits`), W: ηgen·Pe,max through a series
+    hybrid's generator, Pe,max for a parallel hybrid (its engine drives the shaft), 0 without
+    a hybrid (``g``: the kernels' Combustion)."""
+    return hy.eta_gen * g.pmax if hy.mode == 1 else (g.pmax if hy.mode == 2 else 0.0)
 
 
 @njit(cache=True, inline="always")

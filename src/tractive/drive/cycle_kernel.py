@@ -3,7 +3,8 @@
 :func:`cycle_run` follows SAMPLE records (time s, speed m/s, grade) with one vehicle (VEHICLE,
 STAGE, CURVE, the fleet's MOTOR maps and DRIVER records), advancing a RUN record and booking
 into LEDGER and PHASE records, optionally recording TRAJ rows (:mod:`tractive.physics.records`).
-:func:`cycle_chunk` runs one trip for Python; :func:`cycle_many` runs many in parallel.
+:func:`cycle_trip` runs one recorded trip for Python (its start included), :func:`cycle_chunk`
+continues a run; :func:`cycle_many` runs many in parallel.
 """
 
 from __future__ import annotations
@@ -44,8 +45,10 @@ electric_of = _C.electric_of
 electric_limits = _C.electric_limits
 book_powertrain = _H.book_powertrain
 hybrid_of = _H.hybrid_of
+generator_power = _H.generator_power
 ocv = _C.ocv
 combustion_of = _C.combustion_of
+start_trip = _C.start_trip
 
 
 @njit(cache=True, inline="always")
@@ -74,6 +77,10 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
     sets the status ``STATUS_TRACE_MISSED``; RUN ``deficit`` keeps the largest trace speed −
     vehicle speed. The vehicle goes on from the speed it reached. Returns the steps taken.
     """
+    # The same prologue as the other trip kernel's, deliberately spelt out in each: the records
+    # are read into scalars and namedtuples once (kept in registers), and the arrays stay plain
+    # locals, since a tuple holding arrays would be copied with reference counting at every
+    # use (docs/architecture.md, "The kernel"); numba cannot unpack a generic field list.
     ph = phys_of(veh, drv)
     c = driver_of(veh, drv)
     e = electric_of(veh, motors)
@@ -85,7 +92,7 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
     fc_eff = veh["fc_eff"]
     fc_gear = veh["fc_gear"]
     hy = hybrid_of(veh)
-    pgen = hy.eta_gen * g.pmax if hy.mode == 1 else (g.pmax if hy.mode == 2 else 0.0)
+    pgen = generator_power(hy, g)
     stage_v, stage_eta, nstage, curve_v, curve_f, ncurve = tables_of(veh, stages, curve)
     n = samples.shape[0]
     st = samples["t"]
@@ -109,6 +116,7 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
     status = run["status"]
     done = run["done"]
     soc = run["soc"]
+    j_ocv = 0  # the OCV table's cell of the last step (the start of the next search)
     grade = samples[ig]["grade"]
     cosa = samples[ig]["cos"]
     sina = grade * cosa
@@ -143,7 +151,7 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
         ph_s = ph
         voc = 0.0
         if e.on:
-            voc = ocv(ocv_soc, ocv_v, nocv, soc)
+            voc, j_ocv = ocv(ocv_soc, ocv_v, nocv, soc, j_ocv)
             ph_s, fcap = electric_limits(e, ph, voc, soc, v, a_cmd, cosa, sina, h, eta0, fcap, 0.0,
                                          pgen)  # fmt: skip
         v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, _stalled = step(
@@ -197,6 +205,24 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
     run["done"] = done
     run["soc"] = soc
     return k
+
+
+# The entry points from Python (one trip, a continued chunk, a parallel batch) have the same
+# shape in both trip kernels on purpose: numba compiles an entry point for its own argument
+# list (the route's line records, the cycle's samples), so each kernel keeps its own.
+@njit(cache=True)
+def cycle_trip(vehs, stages, curves, motors, drvs, samples, dt, runs, ledgers, accs, traj,
+               max_steps):  # fmt: skip
+    """One recorded trip from Python with the first vehicle of the packed arrays: starts the
+    fresh RUN record at the trace's first speed and writes the initial TRAJ row 0
+    (:func:`~tractive.drive._kernel_common.start_trip`), then runs :func:`cycle_run` into the
+    rows after it; returns the steps taken."""
+    s0 = samples[0]
+    v0 = s0["v"]
+    start_trip(vehs[0], runs[0], traj, v0, s0["grade"], s0["cos"], vehs[0]["vl"], v0,
+               stages[0, 0]["eta"])  # fmt: skip
+    return cycle_run(vehs[0], stages[0], curves[0], motors, drvs[0], samples, dt, runs[0],
+                     ledgers[0], accs[0], traj[1:], True, max_steps)  # fmt: skip
 
 
 @njit(cache=True)

@@ -3,7 +3,8 @@
 :func:`route_run` drives one vehicle (VEHICLE, STAGE and CURVE records, the fleet's MOTOR maps,
 a DRIVER record) along a line (GRADE, LIMIT, STOP records), advancing a RUN record and booking
 into LEDGER and PHASE records, optionally recording TRAJ rows (:mod:`tractive.physics.records`).
-:func:`route_chunk` runs one trip for Python; :func:`route_many` runs many in parallel.
+:func:`route_trip` starts one recorded trip for Python, :func:`route_chunk` continues it;
+:func:`route_many` runs many in parallel.
 """
 
 from __future__ import annotations
@@ -50,8 +51,10 @@ electric_of = _C.electric_of
 electric_limits = _C.electric_limits
 book_powertrain = _H.book_powertrain
 hybrid_of = _H.hybrid_of
+generator_power = _H.generator_power
 combustion_of = _C.combustion_of
 ocv = _C.ocv
+start_trip = _C.start_trip
 
 
 @njit(cache=True, inline="always")
@@ -282,6 +285,10 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
     braking target, and (c) in the last step before a target speed is reached, where the
     acceleration is cut so that the limit is not exceeded.
     """
+    # The same prologue as the other trip kernel's, deliberately spelt out in each: the records
+    # are read into scalars and namedtuples once (kept in registers), and the arrays stay plain
+    # locals, since a tuple holding arrays would be copied with reference counting at every
+    # use (docs/architecture.md, "The kernel"); numba cannot unpack a generic field list.
     ph = phys_of(veh, drv)
     c = driver_of(veh, drv)
     e = electric_of(veh, motors)
@@ -293,7 +300,7 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
     fc_eff = veh["fc_eff"]
     fc_gear = veh["fc_gear"]
     hy = hybrid_of(veh)
-    pgen = hy.eta_gen * g.pmax if hy.mode == 1 else (g.pmax if hy.mode == 2 else 0.0)
+    pgen = generator_power(hy, g)
     stage_v, stage_eta, nstage, curve_v, curve_f, ncurve = tables_of(veh, stages, curve)
     ng = grades.shape[0]
     nl = limits.shape[0]
@@ -325,6 +332,7 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
     coasting = run["coasting"]
     h = run["h"]
     soc = run["soc"]
+    j_ocv = 0  # the OCV table's cell of the last step (the start of the next search)
     grade = grades[ig]["grade"]
     cosa = grades[ig]["cos"]
     sina = grade * cosa
@@ -346,7 +354,9 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
         vlim = min(c.vl, limits[il]["v"])
 
         if dwell > 0.0:
-            voc = ocv(ocv_soc, ocv_v, nocv, soc) if e.on else 0.0
+            voc = 0.0
+            if e.on:
+                voc, j_ocv = ocv(ocv_soc, ocv_v, nocv, soc, j_ocv)
             t, dwell, soc = _dwell(c, ledger, acc, traj, record, k, t, s, a_prev, dwell,
                                    fg_tot * sina, grade, vlim, eta0, dt, e, voc, soc, g, hy,
                                    fc_x, fc_eff, fc_gear)  # fmt: skip
@@ -378,11 +388,11 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
         ph_s = ph
         voc = 0.0
         if e.on and not coast:
-            voc = ocv(ocv_soc, ocv_v, nocv, soc)
+            voc, j_ocv = ocv(ocv_soc, ocv_v, nocv, soc, j_ocv)
             ph_s, fcap = electric_limits(e, ph, voc, soc, v, a_cmd, cosa, sina, dt, eta_v, fcap,
                                          crv, pgen)  # fmt: skip
         elif e.on:
-            voc = ocv(ocv_soc, ocv_v, nocv, soc)
+            voc, j_ocv = ocv(ocv_soc, ocv_v, nocv, soc, j_ocv)
         v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, stalled = step(
             ph_s, eta_v, fcap, v, a_cmd, coast, cosa, sina, dt, crv
         )
@@ -470,6 +480,25 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
     run["h"] = h
     run["soc"] = soc
     return k
+
+
+# The entry points from Python (one trip, a continued chunk, a parallel batch) have the same
+# shape in both trip kernels on purpose: numba compiles an entry point for its own argument
+# list (the route's line records, the cycle's samples), so each kernel keeps its own.
+@njit(cache=True)
+def route_trip(vehs, stages, curves, motors, drvs, grades, limits, stops, dt, v0, runs, ledgers,
+               accs, traj, max_steps):  # fmt: skip
+    """The first chunk of one recorded trip from Python with the first vehicle of the packed
+    arrays: starts the fresh RUN record at speed v0 (m/s) and writes the initial TRAJ row 0
+    (:func:`~tractive.drive._kernel_common.start_trip`), then runs :func:`route_run` into the
+    rows after it (:func:`route_chunk` continues); returns the steps taken."""
+    veh = vehs[0]
+    stage0 = stages[0, 0]
+    vlim = min(veh["vl"], limits[0]["v"])
+    start_trip(veh, runs[0], traj, v0, grades[0]["grade"], grades[0]["cos"], vlim, vlim,
+               stage0["v"] if veh["nstage"] == 0 else stage0["eta"])  # fmt: skip
+    return route_run(veh, stages[0], curves[0], motors, drvs[0], grades, limits, stops, dt,
+                     runs[0], ledgers[0], accs[0], traj[1:], True, max_steps)  # fmt: skip
 
 
 @njit(cache=True)

@@ -10,20 +10,21 @@ are built on first use, so that a call costs little more than its kernel.
 
 from __future__ import annotations
 
+import math
+import weakref
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from tractive.drive.cycle_kernel import cycle_chunk
+from tractive.drive.cycle_kernel import cycle_trip
 from tractive.drive.cycles import DriveCycle, load_cycle
 from tractive.drive.options import DriverOptions, Scheme, check_dt, dt_checked
 from tractive.drive.result import Trip
 from tractive.drive.route import Route, load_route
-from tractive.drive.route_kernel import route_chunk
+from tractive.drive.route_kernel import route_chunk, route_trip
 from tractive.errors import InfeasibleError, ParameterError
 from tractive.physics import records as R
-from tractive.physics.step import G
 from tractive.physics.vehicle import Vehicle, load_vehicle
 from tractive.units import quantities
 
@@ -32,20 +33,11 @@ __all__ = ["check_dt", "estimate_steps", "follow_cycle", "simulate"]
 _SCHEME_OPTIONS = {s: DriverOptions(scheme=s) for s in ("exact", "euler")}
 
 
-def _first_row(traj: np.ndarray, v0: float, grade: float, cos: float, vlim: float,
-               eta: float, mtot: float, soc: float) -> None:  # fmt: skip
-    """The initial TRAJ row: at rest (dwell) or cruising at v0, Fgrav = Mtot·g·sin α, the
-    initial state of charge."""
-    r = traj[0]
-    r["soc"] = soc
-    r["v"] = v0
-    r["grade"] = grade
-    r["vlim"] = vlim
-    r["vtarget"] = vlim
-    r["eta"] = eta
-    r["feas"] = 1.0
-    r["fgrav"] = mtot * G * (grade * cos)
-    r["phase"] = R.PH_DWELL if v0 == 0 else R.PH_CRUISE
+def _zeroed_runs() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A zeroed RUN (1,), LEDGER (1,) and PHASE (1, NPHASE) for one trip: the kernels'
+    ``*_trip`` entry points start them (:func:`tractive.physics.records.new_runs` does the
+    same in Python for batches)."""
+    return np.zeros(1, R.RUN), np.zeros(1, R.LEDGER), np.zeros((1, R.NPHASE), R.PHASE)
 
 
 def _run_chunks(
@@ -53,23 +45,19 @@ def _run_chunks(
     est_steps: int,
     max_steps: int,
     progress: Callable[[float, float], None] | None,
-    first: Callable[[np.ndarray], None],
 ) -> np.ndarray:
-    """Call ``step_fn(traj, n)`` with TRAJ buffers until it reports done; returns the rows
-    after the initial row (written by ``first``). The first buffer has a row for it in front,
-    so that a trip that fits into it is returned without a copy. With ``progress``, the buffers
-    are about 1/50 of the estimate and ``progress(steps done, estimated steps)`` is called
-    after each."""
+    """Call ``step_fn(traj, first, n)`` with TRAJ buffers until it reports done; returns the
+    TRAJ rows. The first buffer (``first`` True) has the initial row in front, written by the
+    kernel, so that a trip that fits into it is returned without a copy. With ``progress``,
+    the buffers are about 1/50 of the estimate and ``progress(steps done, estimated steps)``
+    is called after each."""
     chunks = []
     total = 0
     size = max(256, est_steps if progress is None else est_steps // 50)
     head = 1
     while True:
         traj = np.empty(size + head, dtype=R.TRAJ)
-        if head:
-            traj[0] = 0.0
-            first(traj)
-        n, done = step_fn(traj[head:], size)
+        n, done = step_fn(traj, head == 1, size)
         chunks.append(traj[: n + head])
         head = 0
         total += n
@@ -141,24 +129,20 @@ def simulate(
     vr = R.pack_vehicle(veh)
     line = R.pack_route(rt)
     drv = R.pack_driver(opts)
-    run, led, acc = R.new_runs(1, float(initial_speed), vr.params)
+    run, led, acc = _zeroed_runs()
+    v0 = float(initial_speed)
 
-    def step(traj: np.ndarray, n: int) -> tuple[int, bool]:
-        k = route_chunk(vr.params, vr.stages, vr.curve, vr.motors, drv, *line, dt, run, led, acc,
-                        traj, n)  # fmt: skip
+    def step(traj: np.ndarray, first: bool, n: int) -> tuple[int, bool]:
+        if first:  # the kernel starts the run and writes the initial row
+            k = route_trip(vr.params, vr.stages, vr.curve, vr.motors, drv, *line, dt, v0, run,
+                           led, acc, traj, n)  # fmt: skip
+        else:
+            k = route_chunk(vr.params, vr.stages, vr.curve, vr.motors, drv, *line, dt, run, led,
+                            acc, traj, n)  # fmt: skip
         return k, bool(run["done"][0])
 
-    g = line.grades[0]
-    stage0 = vr.stages[0, 0]
-
-    def first(traj: np.ndarray) -> None:
-        _first_row(traj, float(initial_speed), float(g["grade"]), float(g["cos"]),
-                   min(veh.line_speed, float(line.limits["v"][0])),
-                   float(stage0["v"] if vr.params["nstage"][0] == 0 else stage0["eta"]),
-                   float(vr.params["mtot"][0]), float(run["soc"][0]))  # fmt: skip
-
     est = int(_estimate_steps(veh, rt, dt))
-    traj = _run_chunks(step, est, int(opts.max_time / dt) + 10, progress, first)
+    traj = _run_chunks(step, est, int(opts.max_time / dt) + 10, progress)
     trip = Trip(veh, traj, run, led, acc[0], "route", route=rt, dt=dt, scheme=opts.scheme)
     if run["status"][0] == R.STATUS_STALLED and raise_on_stall:
         s = float(run["stall_pos"][0])
@@ -195,18 +179,11 @@ def follow_cycle(
     )
     vr = R.pack_vehicle(veh)
     samples = R.pack_cycle(cyc)
-    s0 = samples[0]
-    v0 = float(s0["v"])
-    run, led, acc = R.new_runs(1, v0, vr.params)
-    n = int(np.ceil(samples["t"][-1] / dt)) + 2
+    run, led, acc = _zeroed_runs()
+    n = math.ceil(_cycle_end(cyc, samples) / dt) + 2
     traj = np.empty(n + 1, dtype=R.TRAJ)  # row 0: the initial record, then the kernel's rows
-    traj[0] = 0.0
-    stage0 = vr.stages[0, 0]
-    _first_row(traj, v0, float(s0["grade"]), float(s0["cos"]), veh.line_speed,
-               float(stage0["eta"]), float(vr.params["mtot"][0]), float(run["soc"][0]))  # fmt: skip
-    traj[0]["vtarget"] = v0
-    k = cycle_chunk(vr.params, vr.stages, vr.curve, vr.motors, R.pack_driver(opts), samples, dt,
-                    run, led, acc, traj[1:], n)  # fmt: skip
+    k = cycle_trip(vr.params, vr.stages, vr.curve, vr.motors, R.pack_driver(opts), samples, dt,
+                   run, led, acc, traj, n)  # fmt: skip
     return Trip(veh, traj[: k + 1], run, led, acc[0], "cycle", cycle=cyc, dt=dt, scheme=scheme)
 
 
@@ -221,7 +198,22 @@ def estimate_steps(vehicle: Vehicle | str, route: Route | str, dt: float) -> flo
     return _estimate_steps(veh, rt, check_dt(dt))
 
 
+_ROUTE_FIGURES: weakref.WeakKeyDictionary[Route, tuple[float, float]] = weakref.WeakKeyDictionary()
+_CYCLE_ENDS: weakref.WeakKeyDictionary[DriveCycle, float] = weakref.WeakKeyDictionary()
+
+
 def _estimate_steps(veh: Vehicle, rt: Route, dt: float) -> float:
-    stops = R.pack_route(rt).stops
-    vmin = float(min(rt.speed_limits.min(), veh.line_speed))
-    return (rt.length / (0.5 * vmin) + float(stops["dwell"].sum())) / dt + 64
+    figures = _ROUTE_FIGURES.get(rt)
+    if figures is None:  # (lowest limit m/s, dwell times s) of the (frozen) route, once
+        figures = float(rt.speed_limits.min()), float(R.pack_route(rt).stops["dwell"].sum())
+        _ROUTE_FIGURES[rt] = figures
+    vmin = min(figures[0], veh.line_speed)
+    return (rt.length / (0.5 * vmin) + figures[1]) / dt + 64
+
+
+def _cycle_end(cycle: DriveCycle, samples: np.ndarray) -> float:
+    """The duration of a (frozen) drive cycle's SAMPLE records, s (looked up once)."""
+    end = _CYCLE_ENDS.get(cycle)
+    if end is None:
+        end = _CYCLE_ENDS[cycle] = float(samples["t"][-1])
+    return end

@@ -1,0 +1,105 @@
+"""The kernels' entry points of one trip (:func:`tractive.drive.route_kernel.route_trip`,
+:func:`tractive.drive.cycle_kernel.cycle_trip`: the run started and the initial TRAJ row written
+in the kernel) and the OCV lookup of the trip kernels (:func:`tractive.drive._kernel_common.ocv`,
+a search from the cell of the last step).
+
+References: the vehicle's and the route's or cycle's own values for the initial row,
+``np.interp`` for the OCV curve, and a trip run in many small chunks for the continuation.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import tractive as T
+from tractive.drive import _kernel_common as C
+from tractive.physics.records import PH_CRUISE, PH_DWELL
+
+G = 9.80665
+
+
+def _initial_row_expected(trip: T.Trip, v0: float, grade: float, vlim: float, vtarget: float):  # type: ignore[no-untyped-def]
+    veh = trip.vehicle
+    eta0 = veh.stage_arrays()[1][0]
+    soc0 = veh.battery.initial_soc if veh.battery is not None else 0.0
+    return {
+        "t": 0.0, "s": 0.0, "v": v0, "a": 0.0, "j": 0.0,
+        "phase": PH_DWELL if v0 == 0 else PH_CRUISE, "ft": 0.0, "fb": 0.0, "feb": 0.0,
+        "froll": 0.0, "fair": 0.0, "fgrav": veh.total_mass * G * grade / np.sqrt(1 + grade**2),
+        "grade": grade, "vlim": vlim, "eta": eta0, "feas": 1.0, "vtarget": vtarget,
+        "soc": soc0, "pbat": 0.0, "pfuel": 0.0, "weng": 0.0,
+    }  # fmt: skip
+
+
+@pytest.mark.parametrize("vehicle", ["car", "bev-car", "hybrid-car"])
+def test_cycle_trip_starts_the_run_and_writes_the_initial_row(vehicle: str) -> None:
+    """The kernel's row 0 and start of the RUN record are the cycle's first sample at rest,
+    the vehicle's ηT, line speed and initial SOC, Fgrav of the first grade."""
+    cyc = T.DriveCycle(
+        np.array([0.0, 10.0, 20.0]),
+        np.array([0.0, 10.0, 0.0]),
+        np.array([0.03, 0.03, 0.0]),
+        name="hill",
+    )
+    trip = T.follow_cycle(vehicle, cyc, dt=1.0)
+    row = trip.trajectory[0]
+    want = _initial_row_expected(trip, 0.0, 0.03, trip.vehicle.line_speed, 0.0)
+    for name, value in want.items():
+        assert row[name] == pytest.approx(value, rel=1e-12, abs=1e-12), name
+    assert trip.run["v0"][0] == 0.0
+    assert trip.initial_soc == pytest.approx(want["soc"]) or not trip.electric
+
+
+def test_route_trip_starts_the_run_at_the_initial_speed() -> None:
+    """Starting at 10 m/s: row 0 cruising at v0 with the first limit (capped by the line speed)
+    as limit and target, Fgrav of the first grade; the RUN record starts at v0."""
+    rt = T.Route.from_dict(
+        {
+            "name": "start",
+            "length": "2 km",
+            "stops": [{"position": "2 km"}],
+            "grades": [{"from": "0 m", "grade": "2 %"}, {"from": "1 km", "grade": "0 %"}],
+            "limits": [{"from": "0 m", "speed": "60 km/h"}],
+        }
+    )
+    trip = T.simulate("electric-bus", rt, dt=0.1, initial_speed=10.0)
+    vlim = min(trip.vehicle.line_speed, 60 / 3.6)
+    want = _initial_row_expected(trip, 10.0, 0.02, vlim, vlim)
+    row = trip.trajectory[0]
+    for name, value in want.items():
+        assert row[name] == pytest.approx(value, rel=1e-12, abs=1e-12), name
+    assert trip.run["v0"][0] == 10.0
+    assert trip.max_speed >= 10.0
+
+
+def test_simulate_in_small_chunks_equals_one_run() -> None:
+    """With ``progress`` the trip runs in ~50 buffers (route_trip, then route_chunk): the same
+    trajectory, ledger and final state as one buffer."""
+    whole = T.simulate("electric-bus", "demo-urban", dt=0.1)
+    calls: list[tuple[float, float]] = []
+    parts = T.simulate(
+        "electric-bus", "demo-urban", dt=0.1, progress=lambda d, t: calls.append((d, t))
+    )
+    assert len(calls) > 10
+    assert parts.records.shape == whole.records.shape
+    np.testing.assert_array_equal(parts.records, whole.records)
+    np.testing.assert_array_equal(parts.ledger_record.view(float), whole.ledger_record.view(float))
+    assert parts.summary() == whole.summary()
+
+
+def test_ocv_search_from_any_cell_is_the_interpolated_curve() -> None:
+    """Voc from every start cell equals np.interp of the curve (constant beyond its ends), and
+    the cell returned is the last point below SOC, wherever the search started."""
+    soc_axis = np.array([0.0, 0.05, 0.1, 0.3, 0.5, 0.7, 0.9, 1.0, 1.0, 1.0])
+    volts = np.array([3.0, 3.3, 3.45, 3.6, 3.7, 3.85, 4.05, 4.2, 4.2, 4.2])
+    n = 8  # points in use; the rest is padding
+    socs = np.concatenate([np.linspace(-0.1, 1.1, 97), soc_axis[:n]])
+    for soc in socs:
+        want = np.interp(soc, soc_axis[:n], volts[:n])
+        below = np.nonzero(soc_axis[1:n] < soc)[0]
+        cell = int(below[-1]) + 1 if below.size else 0
+        for start in range(n):
+            voc, j = C.ocv(soc_axis, volts, n, float(soc), start)
+            assert voc == pytest.approx(want, rel=1e-14), (soc, start)
+            assert j == cell, (soc, start)
