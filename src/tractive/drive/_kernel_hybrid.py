@@ -1,7 +1,8 @@
 """The hybrid powertrains in the trip kernels (:mod:`tractive.physics.hybrid`): the energy
 management's rules of one step (:func:`series_power`, :func:`parallel_power`), both bookings in
-one step (:func:`book_series`, :func:`book_parallel`), and :func:`book_powertrain`, the one
-booking call of the kernels for every powertrain.
+one step (:func:`book_series`, :func:`book_parallel`), :func:`book_powertrain`, the one
+booking call of the kernels for every powertrain, and the route driver's :func:`dwell_step`
+(standing at a stop: the powertrain gives the auxiliary power).
 """
 
 from __future__ import annotations
@@ -25,6 +26,9 @@ _battery_works = _C._battery_works
 map_fuel = _C.map_fuel
 book_electric = _C.book_electric
 book_engine = _C.book_engine
+book = _C.book
+write_row = _C.write_row
+PH_DWELL = _C.PH_DWELL
 battery_room = _C.battery_room
 drive_loss = _C.drive_loss
 battery_force = _C.battery_force
@@ -35,6 +39,7 @@ __all__ = [
     "book_parallel",
     "book_powertrain",
     "book_series",
+    "dwell_step",
     "generator_power",
     "hybrid_of",
     "parallel_power",
@@ -193,3 +198,23 @@ def book_powertrain(e, g, hy, ledger, voc, soc, fc_x, fc_eff, fc_gear, ds, dtu, 
     if g.on:
         pfuel, weng = book_engine(g, ledger, fc_x, fc_eff, fc_gear, ds, dtu, ft, eta, standing)
     return fb, feb, soc, pbat, pfuel, weng
+
+
+@njit(cache=True, inline="always")
+def dwell_step(c, ledger, acc, traj, record, k, t, s, a_prev, dwell, fgrav, grade, vlim, eta0,
+               dt, e, voc, soc, g, hy, fc_x, fc_eff, fc_gear):  # fmt: skip
+    """One dwell step of the route driver at a stop (without records the whole dwell is one
+    step: nothing changes while standing, the battery or the engine gives the auxiliary
+    power); returns (time s, remaining dwell s, SOC)."""
+    dtu = min(dt, dwell) if record else dwell
+    _fb, _feb, soc, pbat, pfuel, weng = book_powertrain(
+        e, g, hy, ledger, voc, soc, fc_x, fc_eff, fc_gear, 0.0, dtu, 0.0, 0.0, 0.0, eta0, True
+    )
+    book(c, ledger, acc, PH_DWELL, 0.0, dtu, 0.0, 0.0, 0.0, 0.0, 0.0, fgrav, eta0)
+    t += dtu
+    dwell -= dtu
+    if record:
+        # brakes hold the vehicle against gravity: shown as brake force, no work
+        write_row(traj, k, t, s, 0.0, 0.0, -a_prev / dtu, PH_DWELL, 0.0, max(fgrav, 0.0), 0.0,
+                  0.0, 0.0, fgrav, grade, vlim, eta0, 1.0, 0.0, soc, pbat, pfuel, weng)  # fmt: skip
+    return t, dwell, soc

@@ -16,7 +16,6 @@ from tractive.physics.records import (
     PH_BRAKE,
     PH_COAST,
     PH_CRUISE,
-    PH_DWELL,
     STATUS_OVERRUN,
     STATUS_STALLED,
     STATUS_TIMEOUT,
@@ -51,6 +50,7 @@ electric_of = _C.electric_of
 electric_limits = _C.electric_limits
 book_powertrain = _H.book_powertrain
 hybrid_of = _H.hybrid_of
+dwell_step = _H.dwell_step
 generator_power = _H.generator_power
 combustion_of = _C.combustion_of
 ocv = _C.ocv
@@ -248,26 +248,6 @@ def _cruise_repeats(c, grades, limits, ig, il, s, s_stop, v1, ds, dt):
     return nrep if nrep > 1 else 0
 
 
-@njit(cache=True, inline="always")
-def _dwell(c, ledger, acc, traj, record, k, t, s, a_prev, dwell, fgrav, grade, vlim, eta0, dt,
-           e, voc, soc, g, hy, fc_x, fc_eff, fc_gear):  # fmt: skip
-    """One dwell step at a stop (without records the whole dwell is one step: nothing changes
-    while standing, the battery or the engine gives the auxiliary power); returns (time s,
-    remaining dwell s, SOC)."""
-    dtu = min(dt, dwell) if record else dwell
-    _fb, _feb, soc, pbat, pfuel, weng = book_powertrain(
-        e, g, hy, ledger, voc, soc, fc_x, fc_eff, fc_gear, 0.0, dtu, 0.0, 0.0, 0.0, eta0, True
-    )
-    book(c, ledger, acc, PH_DWELL, 0.0, dtu, 0.0, 0.0, 0.0, 0.0, 0.0, fgrav, eta0)
-    t += dtu
-    dwell -= dtu
-    if record:
-        # brakes hold the vehicle against gravity: shown as brake force, no work
-        write_row(traj, k, t, s, 0.0, 0.0, -a_prev / dtu, PH_DWELL, 0.0, max(fgrav, 0.0), 0.0,
-                  0.0, 0.0, fgrav, grade, vlim, eta0, 1.0, 0.0, soc, pbat, pfuel, weng)  # fmt: skip
-    return t, dwell, soc
-
-
 @njit(cache=True)
 def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, ledger, acc, traj,
               record, max_steps):  # fmt: skip
@@ -354,10 +334,8 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
         vlim = min(c.vl, limits[il]["v"])
 
         if dwell > 0.0:
-            voc = 0.0
-            if e.on:
-                voc, j_ocv = ocv(ocv_soc, ocv_v, nocv, soc, j_ocv)
-            t, dwell, soc = _dwell(c, ledger, acc, traj, record, k, t, s, a_prev, dwell,
+            voc, j_ocv = ocv(ocv_soc, ocv_v, nocv, soc, j_ocv) if e.on else (0.0, j_ocv)
+            t, dwell, soc = dwell_step(c, ledger, acc, traj, record, k, t, s, a_prev, dwell,
                                    fg_tot * sina, grade, vlim, eta0, dt, e, voc, soc, g, hy,
                                    fc_x, fc_eff, fc_gear)  # fmt: skip
             a_prev = 0.0
