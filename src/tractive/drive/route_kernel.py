@@ -3,7 +3,8 @@
 :func:`route_run` drives one vehicle (VEHICLE, STAGE and CURVE records, the fleet's MOTOR maps,
 a DRIVER record) along a line (GRADE, LIMIT, STOP records), advancing a RUN record and booking
 into LEDGER and PHASE records, optionally recording TRAJ rows (:mod:`tractive.physics.records`).
-:func:`route_chunk` runs one trip for Python; :func:`route_many` runs many in parallel.
+:func:`route_trip` starts one recorded trip for Python, :func:`route_chunk` continues it;
+:func:`route_many` runs many in parallel.
 """
 
 from __future__ import annotations
@@ -15,7 +16,6 @@ from tractive.physics.records import (
     PH_BRAKE,
     PH_COAST,
     PH_CRUISE,
-    PH_DWELL,
     STATUS_OVERRUN,
     STATUS_STALLED,
     STATUS_TIMEOUT,
@@ -50,8 +50,11 @@ electric_of = _C.electric_of
 electric_limits = _C.electric_limits
 book_powertrain = _H.book_powertrain
 hybrid_of = _H.hybrid_of
+dwell_step = _H.dwell_step
+generator_power = _H.generator_power
 combustion_of = _C.combustion_of
 ocv = _C.ocv
+start_trip = _C.start_trip
 
 
 @njit(cache=True, inline="always")
@@ -245,26 +248,6 @@ def _cruise_repeats(c, grades, limits, ig, il, s, s_stop, v1, ds, dt):
     return nrep if nrep > 1 else 0
 
 
-@njit(cache=True, inline="always")
-def _dwell(c, ledger, acc, traj, record, k, t, s, a_prev, dwell, fgrav, grade, vlim, eta0, dt,
-           e, voc, soc, g, hy, fc_x, fc_eff, fc_gear):  # fmt: skip
-    """One dwell step at a stop (without records the whole dwell is one step: nothing changes
-    while standing, the battery or the engine gives the auxiliary power); returns (time s,
-    remaining dwell s, SOC)."""
-    dtu = min(dt, dwell) if record else dwell
-    _fb, _feb, soc, pbat, pfuel, weng = book_powertrain(
-        e, g, hy, ledger, voc, soc, fc_x, fc_eff, fc_gear, 0.0, dtu, 0.0, 0.0, 0.0, eta0, True
-    )
-    book(c, ledger, acc, PH_DWELL, 0.0, dtu, 0.0, 0.0, 0.0, 0.0, 0.0, fgrav, eta0)
-    t += dtu
-    dwell -= dtu
-    if record:
-        # brakes hold the vehicle against gravity: shown as brake force, no work
-        write_row(traj, k, t, s, 0.0, 0.0, -a_prev / dtu, PH_DWELL, 0.0, max(fgrav, 0.0), 0.0,
-                  0.0, 0.0, fgrav, grade, vlim, eta0, 1.0, 0.0, soc, pbat, pfuel, weng)  # fmt: skip
-    return t, dwell, soc
-
-
 @njit(cache=True)
 def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, ledger, acc, traj,
               record, max_steps):  # fmt: skip
@@ -282,6 +265,10 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
     braking target, and (c) in the last step before a target speed is reached, where the
     acceleration is cut so that the limit is not exceeded.
     """
+    # The same prologue as the other trip kernel's, deliberately spelt out in each: the records
+    # are read into scalars and namedtuples once (kept in registers), and the arrays stay plain
+    # locals, since a tuple holding arrays would be copied with reference counting at every
+    # use (docs/architecture.md, "The kernel"); numba cannot unpack a generic field list.
     ph = phys_of(veh, drv)
     c = driver_of(veh, drv)
     e = electric_of(veh, motors)
@@ -293,7 +280,7 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
     fc_eff = veh["fc_eff"]
     fc_gear = veh["fc_gear"]
     hy = hybrid_of(veh)
-    pgen = hy.eta_gen * g.pmax if hy.mode == 1 else (g.pmax if hy.mode == 2 else 0.0)
+    pgen = generator_power(hy, g)
     stage_v, stage_eta, nstage, curve_v, curve_f, ncurve = tables_of(veh, stages, curve)
     ng = grades.shape[0]
     nl = limits.shape[0]
@@ -325,6 +312,7 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
     coasting = run["coasting"]
     h = run["h"]
     soc = run["soc"]
+    j_ocv = 0  # the OCV table's cell of the last step (the start of the next search)
     grade = grades[ig]["grade"]
     cosa = grades[ig]["cos"]
     sina = grade * cosa
@@ -346,8 +334,8 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
         vlim = min(c.vl, limits[il]["v"])
 
         if dwell > 0.0:
-            voc = ocv(ocv_soc, ocv_v, nocv, soc) if e.on else 0.0
-            t, dwell, soc = _dwell(c, ledger, acc, traj, record, k, t, s, a_prev, dwell,
+            voc, j_ocv = ocv(ocv_soc, ocv_v, nocv, soc, j_ocv) if e.on else (0.0, j_ocv)
+            t, dwell, soc = dwell_step(c, ledger, acc, traj, record, k, t, s, a_prev, dwell,
                                    fg_tot * sina, grade, vlim, eta0, dt, e, voc, soc, g, hy,
                                    fc_x, fc_eff, fc_gear)  # fmt: skip
             a_prev = 0.0
@@ -378,11 +366,11 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
         ph_s = ph
         voc = 0.0
         if e.on and not coast:
-            voc = ocv(ocv_soc, ocv_v, nocv, soc)
+            voc, j_ocv = ocv(ocv_soc, ocv_v, nocv, soc, j_ocv)
             ph_s, fcap = electric_limits(e, ph, voc, soc, v, a_cmd, cosa, sina, dt, eta_v, fcap,
                                          crv, pgen)  # fmt: skip
         elif e.on:
-            voc = ocv(ocv_soc, ocv_v, nocv, soc)
+            voc, j_ocv = ocv(ocv_soc, ocv_v, nocv, soc, j_ocv)
         v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, stalled = step(
             ph_s, eta_v, fcap, v, a_cmd, coast, cosa, sina, dt, crv
         )
@@ -470,6 +458,25 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
     run["h"] = h
     run["soc"] = soc
     return k
+
+
+# The entry points from Python (one trip, a continued chunk, a parallel batch) have the same
+# shape in both trip kernels on purpose: numba compiles an entry point for its own argument
+# list (the route's line records, the cycle's samples), so each kernel keeps its own.
+@njit(cache=True)
+def route_trip(vehs, stages, curves, motors, drvs, grades, limits, stops, dt, v0, runs, ledgers,
+               accs, traj, max_steps):  # fmt: skip
+    """The first chunk of one recorded trip from Python with the first vehicle of the packed
+    arrays: starts the fresh RUN record at speed v0 (m/s) and writes the initial TRAJ row 0
+    (:func:`~tractive.drive._kernel_common.start_trip`), then runs :func:`route_run` into the
+    rows after it (:func:`route_chunk` continues); returns the steps taken."""
+    veh = vehs[0]
+    stage0 = stages[0, 0]
+    vlim = min(veh["vl"], limits[0]["v"])
+    start_trip(veh, runs[0], traj, v0, grades[0]["grade"], grades[0]["cos"], vlim, vlim,
+               stage0["v"] if veh["nstage"] == 0 else stage0["eta"])  # fmt: skip
+    return route_run(veh, stages[0], curves[0], motors, drvs[0], grades, limits, stops, dt,
+                     runs[0], ledgers[0], accs[0], traj[1:], True, max_steps)  # fmt: skip
 
 
 @njit(cache=True)
