@@ -9,7 +9,7 @@ import warnings
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import tractive as T
@@ -180,6 +180,8 @@ def test_batch_rows_equal_single_trips() -> None:
 
 
 @settings(max_examples=25, deadline=None)
+@example(mass=900.0, power=20000.0, pdis=10000.0, pchg=5000.0, fade=0.0, share=0.0, soc0=1.0,
+         speeds=[0.0, 8.442826170267216e-10, 0.0], grade=0.0, kind="loss", seed=0)  # fmt: skip
 @given(
     mass=st.floats(900.0, 3000.0),
     power=st.floats(20e3, 400e3),

@@ -207,7 +207,18 @@ def step(ph, eta, fcap, v0, a_dem, coast, cosa, sina, dt, crv):
     if v0 <= V_REST and (coast or a_dem <= 0.0):
         # standing (a speed below V_REST is the rounding of a stop): rolling resistance is
         # static friction, brakes hold the vehicle
-        return 0.0, 0.0, dt, 0.0, 0.0, 0.0, 0.0, 0.0, fgrav, eta, False
+        if v0 <= 0.0:
+            return 0.0, 0.0, dt, 0.0, 0.0, 0.0, 0.0, 0.0, fgrav, eta, False
+        # a creep below V_REST stops in this step at constant deceleration and stands for the
+        # rest of it, its kinetic energy ½·me·v0² booked (by the resistances, and the brakes for
+        # what they do not take): without it the ledger lost ½·me·v0² (about 1e-15 J, but all
+        # of a trace of nm/s speeds; found by the property test of the electric kernel)
+        fres = froll + fair + fgrav
+        need = me * v0 / dt
+        if fres >= need:
+            ds = 0.5 * v0 * (me * v0 / fres)
+            return 0.0, ds, dt, 0.0, 0.0, 0.0, froll, fair, fgrav, eta, False
+        return 0.0, 0.5 * v0 * dt, dt, 0.0, need - fres, 0.0, froll, fair, fgrav, eta, False
     if not coast:
         fres = froll + fair + fgrav
         f_wheel = me * a_dem + fres
