@@ -21,7 +21,6 @@ import argparse
 import os
 import shutil
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -40,9 +39,7 @@ SLIDERS = {
 
 
 def main() -> None:
-    from conftest import CHROMIUM_FLAGS, find_chromium
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
+    from conftest import find_chromium, start_chromium
     from test_web_page_tabs import MOVE_AND_WAIT, open_page
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -54,13 +51,7 @@ def main() -> None:
         raise SystemExit(f"page_latency: {found}")
     port = free_port()
     server = start_server(port, args.workers)
-    profile = tempfile.mkdtemp(prefix="tractive-chromium-")
-    options = webdriver.ChromeOptions()
-    options.binary_location = found[0]
-    for flag in (*CHROMIUM_FLAGS, f"--user-data-dir={profile}"):
-        options.add_argument(flag)
-    driver = webdriver.Chrome(service=Service(executable_path=found[1]), options=options)
-    driver.set_script_timeout(60)
+    driver, profile = start_chromium(found)
     load = os.getloadavg()[0]
     print(f"page latency: {os.cpu_count()} CPUs, load {load:.2f}, {args.moves} moves per slider")
     print(f"{'slider':30s} {'p50 ms':>7s} {'p95 ms':>7s} {'max ms':>7s} {'API p50':>8s}  goal")

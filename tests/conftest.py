@@ -96,12 +96,10 @@ def page_server():
     thread.join(timeout=30)
 
 
-@pytest.fixture(scope="session")
-def browser():
-    """A headless Chromium (Selenium WebDriver); skips with the reason when there is none."""
-    found = find_chromium()
-    if isinstance(found, str):
-        pytest.skip(f"browser tests: {found}")
+def start_chromium(found: tuple[str, str]):
+    """(a headless Chromium WebDriver, its fresh profile directory) for the (browser,
+    chromedriver) paths of :func:`find_chromium`; the browser tests and
+    ``benchmarks/page_latency.py`` start it so."""
     from selenium import webdriver
     from selenium.webdriver.chrome.service import Service
 
@@ -112,6 +110,16 @@ def browser():
         options.add_argument(flag)
     driver = webdriver.Chrome(service=Service(executable_path=found[1]), options=options)
     driver.set_script_timeout(60)
+    return driver, profile
+
+
+@pytest.fixture(scope="session")
+def browser():
+    """A headless Chromium (Selenium WebDriver); skips with the reason when there is none."""
+    found = find_chromium()
+    if isinstance(found, str):
+        pytest.skip(f"browser tests: {found}")
+    driver, profile = start_chromium(found)
     ARTIFACTS.mkdir(exist_ok=True)
     yield driver
     driver.quit()
