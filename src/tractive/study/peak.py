@@ -53,7 +53,7 @@ def peak_power(study: Study, *, max_runs: int = 5000) -> pd.DataFrame | None:
                 fields["passengers"] = int(fields["passengers"])
             veh = base.replace(**fields)
             for key, route in routes.items():
-                ts = simulate(veh, route, study.spec.dt, raise_on_stall=False).to_pandas()
+                ts = simulate(veh, route, study.spec.dt, raise_on_stall=False).columns()
                 pbat = ts["battery_power_w"].max() if "battery_power_w" in ts else np.nan
                 peaks.append((name, int(c.condition), key, ts["traction_power_w"].max(), pbat))
     cols = ["peak_traction_power_kw", "peak_battery_power_kw"]
