@@ -30,6 +30,7 @@ LAYERS = [
             "_checks",
             "_jit",
             "_jitcache",
+            "_numba_inline",
             "_progress",
             "_model",
             "plausibility",

@@ -113,6 +113,86 @@ def test_a_kernel_waits_for_another_process_that_holds_the_cache_lock(tmp_path, 
     assert list(cache_dir.glob("guarded_mod.plus_one-*.nbi")), "the kernel was not cached"
 
 
+def test_a_process_waits_for_another_compiling_the_same_kernel_and_loads_its_result(
+    tmp_path, monkeypatch
+):
+    """While one process compiles a kernel (it holds the kernel's lock), another that needs the
+    same kernel waits and then loads it from the cache instead of compiling it again."""
+    (tmp_path / "compiled_once.py").write_text(
+        textwrap.dedent(
+            """
+            from tractive._jit import jit_for
+
+            njit, _ = jit_for(__name__)
+
+
+            @njit(cache=True)
+            def plus_two(x):
+                return x + 2.0
+            """
+        )
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+    released = tmp_path / "released"
+    holder = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import sys, time\n"
+            f"sys.path.insert(0, {str(tmp_path)!r})\n"
+            "import compiled_once\n"
+            "from tractive import _jitcache\n"
+            "cf = compiled_once.plus_two._cache._cache_file\n"
+            "path = cf._cache_path + '/' + cf._index_name + '.lock'\n"
+            "with _jitcache.kernel_lock(path):\n"
+            "    print('locked', flush=True)\n"
+            "    time.sleep(2.0)\n"
+            "    assert compiled_once.plus_two(1.0) == 3.0\n"  # compiles and saves
+            f"    open({str(released)!r}, 'w').write(repr(time.time()))\n",
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        mod = importlib.import_module("compiled_once")
+        assert holder.stdout is not None and holder.stdout.readline().strip() == "locked"
+        assert mod.plus_two(1.0) == 3.0
+        done = time.time()
+    finally:
+        assert holder.wait(timeout=60) == 0
+        sys.modules.pop("compiled_once", None)
+    assert done >= float(released.read_text()), "the kernel did not wait for the compile lock"
+    stats = mod.plus_two.stats
+    assert sum(stats.cache_hits.values()) == 1 and not stats.cache_misses, (
+        "the waiting process compiled the kernel again instead of loading it"
+    )
+
+
+def test_the_kernel_lock_is_reentrant_and_excludes_other_processes(tmp_path):
+    """kernel_lock held twice in this process (a kernel compiling a second signature of itself)
+    stays held until the outer hold ends; meanwhile another process cannot take it."""
+    path = str(tmp_path / "k.lock")
+    probe = (
+        "import fcntl, os, sys\n"
+        f"fd = os.open({path!r}, os.O_RDWR | os.O_CREAT)\n"
+        "try:\n"
+        "    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)\n"
+        "except BlockingIOError:\n"
+        "    sys.exit(3)\n"
+    )
+
+    def other_gets_it() -> bool:
+        code = subprocess.run([sys.executable, "-c", probe], check=False).returncode
+        assert code in (0, 3)
+        return code == 0
+
+    with _jitcache.kernel_lock(path):
+        with _jitcache.kernel_lock(path):
+            assert not other_gets_it()
+        assert not other_gets_it(), "the inner release let the lock go"
+    assert other_gets_it()
+
+
 def test_a_forked_child_opens_its_own_lock_file(tmp_path):
     """flock does not exclude two holders of one open file, which a fork shares: the child
     (a web job process) must not reuse its parent's descriptor."""

@@ -3,6 +3,11 @@ measurements (no timing), the parallel chunk size and the TBB preload."""
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
+import pytest
+
 from tractive.microsim import ThreadChooser, runner
 
 
@@ -185,3 +190,45 @@ def test_preload_tbb_is_safe_to_call_again():
     from tractive import _jit
 
     assert _jit.preload_tbb() == _jit.TBB_PRELOADED
+
+
+FRESH_RUN = """
+import dataclasses, types
+import numba.np.ufunc.parallel as parallel
+from tractive import microsim
+from tractive.microsim import kernel
+layer_up = []
+
+def advance_for(simple, plain):
+    advance = kernel.advance_for(simple, plain)
+
+    def first_call_sees(*args):
+        layer_up.append(parallel._is_initialized)
+        return advance(*args)
+    return first_call_sees
+
+s = microsim.load_scenario({name!r})
+r = microsim.run(dataclasses.replace(s, duration=120.0), kernel=types.SimpleNamespace(
+    advance_for=advance_for))
+print(len(r.vehicles), layer_up[0])
+"""
+
+
+@pytest.mark.parametrize("name", ["car-platoon", "signalised-street"])
+def test_a_fresh_process_starts_the_threading_layer_before_the_kernel(name):
+    """numba issue 8578: a cached kernel whose parallel loop is in a function it calls (advance_*
+    calling _step_*) crashed (SIGSEGV) on its first call in a fresh process when numba's
+    threading layer was not up yet; every web job process did (seen with a warm cache).
+    ``microsim.run`` starts the layer before its first kernel call: a fresh interpreter checks
+    that the layer is up at that call, and that the run finishes."""
+    proc = subprocess.run(
+        [sys.executable, "-c", FRESH_RUN.format(name=name)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
+    )
+    assert proc.returncode == 0, f"exit {proc.returncode}: {proc.stderr[-2000:]}"
+    vehicles, layer_up = proc.stdout.split()[-2:]
+    assert int(vehicles) > 0
+    assert layer_up == "True", "the first kernel call came before numba's threading layer"

@@ -18,7 +18,16 @@ run beside a command) and inline functions of other modules:
   code. :func:`guard_cache` extends every kernel's stamp with the stamps of all
   :data:`KERNEL_SOURCES`, so an edit to any of them recompiles every kernel once.
 
-Where ``fcntl`` is missing (Windows) the lock is skipped; the stamp still applies.
+* **The same kernel compiled twice.** Two processes that need a kernel the cache does not hold
+  yet would both compile it (a minute for the largest kernels): a test run on two workers,
+  two job processes, the Dask workers of a study. :func:`guard_cache` also holds an exclusive
+  ``flock`` per kernel (a ``.lock`` file beside its index) while a process compiles one of its
+  signatures, and looks in the cache again once it has the lock: the second process waits and
+  loads what the first compiled. A kernel that calls another (not inlined) takes the callee's
+  lock while it holds its own; calls go one way (no kernel calls itself through another), so
+  two processes cannot wait for each other.
+
+Where ``fcntl`` is missing (Windows) the locks are skipped; the stamp still applies.
 """
 
 from __future__ import annotations
@@ -64,10 +73,18 @@ _held = threading.local()
 _fds: dict[str, int] = {}
 _fds_lock = threading.Lock()
 _thread_turn = threading.RLock()
+_kernel_locks: dict[str, list[int]] = {}  # lock file -> [descriptor, holds in this process]
+
+
+def _after_fork() -> None:
+    _fds.clear()
+    _kernel_locks.clear()
+
+
 if hasattr(os, "register_at_fork"):
     # a forked child (a job process) shares its parent's open lock files, and flock does not
     # exclude holders of one open file: the child opens its own
-    os.register_at_fork(after_in_child=_fds.clear)
+    os.register_at_fork(after_in_child=_after_fork)
 
 
 @functools.cache
@@ -119,6 +136,38 @@ def cache_lock(directory: str, exclusive: bool) -> Iterator[None]:
             fcntl.flock(fd, fcntl.LOCK_UN)
 
 
+@contextlib.contextmanager
+def kernel_lock(path: str) -> Iterator[None]:
+    """Hold the exclusive lock of one kernel (its lock file ``path``) while this process
+    compiles it. Re-entrant within the process (a kernel compiling a second signature of
+    itself); numba compiles under one global lock, so this process's threads take turns anyway."""
+    if fcntl is None:
+        yield
+        return
+    with _fds_lock:
+        entry = _kernel_locks.get(path)
+        if entry is None:
+            try:
+                fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+            except OSError:
+                fd = -1
+            entry = _kernel_locks[path] = [fd, 0]
+    fd = entry[0]
+    if fd < 0:
+        yield
+        return
+    with _thread_turn:
+        if entry[1] == 0:
+            fcntl.flock(fd, fcntl.LOCK_EX)
+        entry[1] += 1
+        try:
+            yield
+        finally:
+            entry[1] -= 1
+            if entry[1] == 0:
+                fcntl.flock(fd, fcntl.LOCK_UN)
+
+
 def guard_cache(dispatcher: Any) -> Any:
     """``dispatcher`` (a numba ``@njit(cache=True)`` function) with its cache file guarded as
     the module docstring says; returned unchanged when it has no file cache."""
@@ -141,7 +190,26 @@ def guard_cache(dispatcher: Any) -> Any:
     cache_file.load = locked_load
     cache_file.save = locked_save
     cache_file._tractive_guarded = True
+    _lock_compiles(dispatcher, os.path.join(directory, cache_file._index_name + ".lock"))
     return dispatcher
+
+
+def _lock_compiles(dispatcher: Any, path: str) -> None:
+    """Make ``dispatcher.compile`` hold the kernel's lock (:func:`kernel_lock`) for a signature
+    it has not compiled or loaded in this process yet; numba's ``compile`` itself looks in the
+    cache first, so a process that waited loads the other's result."""
+    from numba.core import sigutils
+
+    compile_one: Callable[[Any], Any] = dispatcher.compile
+
+    def locked_compile(sig: Any) -> Any:
+        args, _ = sigutils.normalize_signature(sig)
+        if tuple(args) in dispatcher.overloads:
+            return compile_one(sig)
+        with kernel_lock(path):
+            return compile_one(sig)
+
+    dispatcher.compile = locked_compile
 
 
 def guarded_njit(njit: Callable[..., Any]) -> Callable[..., Any]:
