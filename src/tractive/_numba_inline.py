@@ -71,6 +71,6 @@ def apply() -> bool:
     )
     namespace: dict[str, object] = {}
     exec(code, vars(inline_closurecall), namespace)  # numba's own source with the one edit
-    worker.inline_ir = namespace["inline_ir"]  # type: ignore[method-assign]
+    worker.inline_ir = namespace["inline_ir"]  # type: ignore[method-assign,assignment]
     APPLIED = True
     return APPLIED
