@@ -56,6 +56,12 @@ def test_library_cli_web_and_page_agree():
     for name in NAMES:
         assert options[CLI_OPTION[name]] == default_text(name)
         assert fields[name].default == default_text(name)
+    # the microsimulation's fixed-block classes see the signal LE before it, as the capacity does
+    from tractive.microsim.model import VehicleClass
+
+    assert VehicleClass.__dataclass_fields__["sighting_margin"].default == default(
+        "sighting_margin"
+    )
     # the page's sliders take these three from the API's schema (null default in capacity.js)
     js = (resources.files("tractive") / "web" / "static" / "capacity.js").read_text("utf-8")
     assert 'schema: "RailIn"' in js

@@ -23,6 +23,7 @@ from tractive.errors import ParameterError
 from tractive.microsim import layout as M
 from tractive.physics.vehicle import Vehicle
 from tractive.plausibility import control_findings, demand_findings, warn_all
+from tractive.traffic.signalling import default
 from tractive.units import convert_fields
 
 Law = Literal["driver", "timetable", "fixed-block", "cbtc", "trace"]
@@ -85,7 +86,8 @@ class VehicleClass:
     failure_deceleration : aF assumed for the leader, m/s² (inf = brick wall); default aE for
         ``driver``, inf for ``timetable`` and ``cbtc``.
     comfort_time, comfort_deceleration : TC, aC of Eq. 2.7 (None: no comfort criterion).
-    min_gap : standstill gap, m. sighting_margin : LE for fixed block, m.
+    min_gap : standstill gap, m. sighting_margin : LE for fixed block, m (default the seed's
+        150 m, ``data/rail_signalling.toml``, as ``tractive capacity rail``).
     automatic_brake : fixed block: automatic train protection applies the emergency brake when
         the service brake no longer suffices to stop before a red signal.
     share : share of the demand (mixes of classes). entry_speed : m/s (default line speed).
@@ -100,7 +102,7 @@ class VehicleClass:
     comfort_time: float = 0.0
     comfort_deceleration: float | None = None
     min_gap: float = 0.0
-    sighting_margin: float = 150.0
+    sighting_margin: float = default("sighting_margin")
     share: float = 1.0
     entry_speed: float | None = None
     trace: tuple[tuple[float, float], ...] = ()
