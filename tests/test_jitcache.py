@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import ast
 import importlib
+import select
 import subprocess
 import sys
 import textwrap
@@ -17,6 +18,16 @@ PACKAGE = Path(_jitcache.__file__).resolve().parent
 PYTHON_ONLY = {"_jit", "_jitcache", "_checks", "units", "errors", "reference"}
 """Modules that kernel modules import for their Python wrappers (or, ``reference``, for their
 uncompiled copies) only: nothing of them is compiled."""
+
+
+def _first_line(proc: subprocess.Popen[str], seconds: float = 60.0) -> str:
+    """The first line a helper process prints, waiting at most ``seconds`` (then it is killed)."""
+    assert proc.stdout is not None
+    ready, _, _ = select.select([proc.stdout], [], [], seconds)
+    if not ready:
+        proc.kill()
+        raise AssertionError(f"the helper process printed nothing in {seconds} s")
+    return proc.stdout.readline().strip()
 
 
 def _tractive_imports(path: Path) -> set[str]:
@@ -103,7 +114,7 @@ def test_a_kernel_waits_for_another_process_that_holds_the_cache_lock(tmp_path, 
         text=True,
     )
     try:
-        assert holder.stdout is not None and holder.stdout.readline().strip() == "locked"
+        assert _first_line(holder) == "locked"
         assert mod.plus_one(1.0) == 2.0
         done = time.time()
     finally:
@@ -155,7 +166,7 @@ def test_a_process_waits_for_another_compiling_the_same_kernel_and_loads_its_res
     )
     try:
         mod = importlib.import_module("compiled_once")
-        assert holder.stdout is not None and holder.stdout.readline().strip() == "locked"
+        assert _first_line(holder) == "locked"
         assert mod.plus_two(1.0) == 3.0
         done = time.time()
     finally:
@@ -193,15 +204,93 @@ def test_the_kernel_lock_is_reentrant_and_excludes_other_processes(tmp_path):
     assert other_gets_it()
 
 
+DEADLOCK_SCRIPT = """
+import os, subprocess, sys, threading, time
+sys.path.insert(0, {path!r})
+import numba
+import two_kernels
+
+cf = two_kernels.k1._cache._cache_file
+lock1 = os.path.join(cf._cache_path, cf._index_name + ".lock")
+holder = subprocess.Popen([sys.executable, "-c",
+    "import fcntl, os, time\\n"
+    f"fd = os.open({{lock1!r}}, os.O_RDWR | os.O_CREAT)\\n"
+    "fcntl.flock(fd, fcntl.LOCK_EX); print('held', flush=True); time.sleep(2)"],
+    stdout=subprocess.PIPE, text=True)
+assert holder.stdout.readline().strip() == "held"
+
+@numba.njit
+def f(x):  # a plain jit function (the user's) calling a tractive kernel
+    return two_kernels.k2(x) + 1.0
+
+res = {{}}
+t1 = threading.Thread(target=lambda: res.setdefault("k1", two_kernels.k1(1.0)), daemon=True)
+t2 = threading.Thread(target=lambda: res.setdefault("f", f(1.0)), daemon=True)
+t1.start(); time.sleep(0.5)  # t1 waits for k1's lock, held by the other process
+t2.start()  # t2 compiles f, which needs k2 compiled
+t1.join(30); t2.join(30)
+holder.wait()
+print("done", res.get("k1"), res.get("f"), flush=True)
+os._exit(0)
+"""
+
+
+def test_two_threads_compiling_while_another_process_holds_a_kernel_lock_finish(tmp_path):
+    """One thread waits for a kernel another process compiles (holds its lock) while a second
+    thread compiles a plain jit function that calls another kernel: both finish (the kernel
+    lock is taken inside numba's compiler lock, so no two threads take them in opposite
+    orders; the other way round this deadlocked)."""
+    (tmp_path / "two_kernels.py").write_text(
+        textwrap.dedent(
+            """
+            from tractive._jit import jit_for
+
+            njit, _ = jit_for(__name__)
+
+
+            @njit(cache=True)
+            def k1(x):
+                return x + 1.0
+
+
+            @njit(cache=True)
+            def k2(x):
+                return x + 2.0
+            """
+        )
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", DEADLOCK_SCRIPT.format(path=str(tmp_path))],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.split()[-3:] == ["done", "2.0", "4.0"], out.stdout
+
+
 def test_a_forked_child_opens_its_own_lock_file(tmp_path):
     """flock does not exclude two holders of one open file, which a fork shares: the child
-    (a web job process) must not reuse its parent's descriptor."""
+    (a web job process) must open its own, so that the parent's lock excludes it."""
+    import fcntl
     import os
 
     parent_fd = _jitcache._fd(str(tmp_path))
     assert parent_fd is not None
-    pid = os.fork()
-    if pid == 0:  # the child: its own descriptor, or exit code 1
-        os._exit(0 if _jitcache._fd(str(tmp_path)) not in (None, parent_fd) else 1)
-    _, status = os.waitpid(pid, 0)
+    fcntl.flock(parent_fd, fcntl.LOCK_EX)
+    try:
+        pid = os.fork()
+        if pid == 0:  # the child: exit code 0 when the parent's lock excludes it
+            fd = _jitcache._fd(str(tmp_path))
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                os._exit(0)
+            except BaseException:
+                os._exit(2)
+            os._exit(1)
+        _, status = os.waitpid(pid, 0)
+    finally:
+        fcntl.flock(parent_fd, fcntl.LOCK_UN)
     assert os.waitstatus_to_exitcode(status) == 0

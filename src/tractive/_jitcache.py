@@ -36,6 +36,7 @@ import contextlib
 import functools
 import os
 import threading
+import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
@@ -75,10 +76,23 @@ _fds_lock = threading.Lock()
 _thread_turn = threading.RLock()
 _kernel_locks: dict[str, list[int]] = {}  # lock file -> [descriptor, holds in this process]
 
+KERNEL_LOCK_WAIT = 900.0
+"""Seconds a process waits for another that compiles the same kernel before it compiles the
+kernel itself (a process stopped in a debugger, say, must not stop the others for ever); the
+largest kernel compiles in about a minute on 2 cores."""
+
 
 def _after_fork() -> None:
+    global _fds_lock, _thread_turn
+    # the parent's descriptors: closed in the child (closing does not release the parent's
+    # locks), and the locks new (a thread of the parent may have held them at the fork)
+    for fd in [*_fds.values(), *(entry[0] for entry in _kernel_locks.values())]:
+        with contextlib.suppress(OSError):
+            os.close(fd)
     _fds.clear()
     _kernel_locks.clear()
+    _fds_lock = threading.Lock()
+    _thread_turn = threading.RLock()
 
 
 if hasattr(os, "register_at_fork"):
@@ -139,33 +153,52 @@ def cache_lock(directory: str, exclusive: bool) -> Iterator[None]:
 @contextlib.contextmanager
 def kernel_lock(path: str) -> Iterator[None]:
     """Hold the exclusive lock of one kernel (its lock file ``path``) while this process
-    compiles it. Re-entrant within the process (a kernel compiling a second signature of
-    itself); numba compiles under one global lock, so this process's threads take turns anyway."""
+    compiles it, waiting at most :data:`KERNEL_LOCK_WAIT` s for another process (then going on
+    without it). Re-entrant within the process (a kernel compiling a second signature of
+    itself). Taken inside numba's compiler lock (:func:`_lock_compiles`), as every other lock
+    of this module, so that two threads cannot take the two in opposite orders."""
     if fcntl is None:
         yield
         return
-    with _fds_lock:
+    with _thread_turn:
         entry = _kernel_locks.get(path)
         if entry is None:
             try:
                 fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
-            except OSError:
-                fd = -1
+            except OSError:  # not kept: the next compile tries again
+                yield
+                return
             entry = _kernel_locks[path] = [fd, 0]
-    fd = entry[0]
-    if fd < 0:
-        yield
-        return
-    with _thread_turn:
-        if entry[1] == 0:
-            fcntl.flock(fd, fcntl.LOCK_EX)
-        entry[1] += 1
+        fd = entry[0]
+        locked = entry[1] > 0 or _flock_within(fd, KERNEL_LOCK_WAIT)
+        if locked:
+            entry[1] += 1
         try:
             yield
         finally:
-            entry[1] -= 1
-            if entry[1] == 0:
-                fcntl.flock(fd, fcntl.LOCK_UN)
+            if locked:
+                entry[1] -= 1
+                if entry[1] == 0:
+                    with contextlib.suppress(OSError):
+                        fcntl.flock(fd, fcntl.LOCK_UN)
+
+
+def _flock_within(fd: int, seconds: float) -> bool:
+    """Take the exclusive flock of ``fd``, polling for at most ``seconds``; False when it could
+    not be had (another process kept it, or the file system does not lock)."""
+    deadline = time.monotonic() + seconds
+    pause = 0.01
+    while True:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            return True
+        except BlockingIOError:
+            if time.monotonic() >= deadline:
+                return False
+            time.sleep(pause)
+            pause = min(2.0 * pause, 0.25)
+        except OSError:  # e.g. ENOLCK on a network file system: compile without the lock
+            return False
 
 
 def guard_cache(dispatcher: Any) -> Any:
@@ -199,6 +232,7 @@ def _lock_compiles(dispatcher: Any, path: str) -> None:
     it has not compiled or loaded in this process yet; numba's ``compile`` itself looks in the
     cache first, so a process that waited loads the other's result."""
     from numba.core import sigutils
+    from numba.core.compiler_lock import global_compiler_lock
 
     compile_one: Callable[[Any], Any] = dispatcher.compile
 
@@ -206,7 +240,9 @@ def _lock_compiles(dispatcher: Any, path: str) -> None:
         args, _ = sigutils.normalize_signature(sig)
         if tuple(args) in dispatcher.overloads:
             return compile_one(sig)
-        with kernel_lock(path):
+        # numba's compiler lock first (re-entrant; numba's compile takes it anyway): a compile
+        # already inside it that reaches this kernel takes the locks in the same order
+        with global_compiler_lock, kernel_lock(path):
             return compile_one(sig)
 
     dispatcher.compile = locked_compile

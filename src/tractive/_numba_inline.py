@@ -31,18 +31,22 @@ from __future__ import annotations
 
 import inspect
 import textwrap
+from typing import Any
 
-ORIGINAL = """            for block_label, block in the_ir.blocks.items():
+ORIGINAL = """            kernel_copy.blocks = {}
+            for block_label, block in the_ir.blocks.items():
                 new_block = copy.deepcopy(the_ir.blocks[block_label])
-                kernel_copy.blocks[block_label] = new_block
 """
-"""The lines of numba's ``copy_ir`` (inside ``InlineWorker.inline_ir``) that the fix replaces."""
+"""The lines of numba's ``copy_ir`` (inside ``InlineWorker.inline_ir``) that the fix edits."""
 
-FIXED = """            memo = {}  # tractive._numba_inline: one memo, the scope copied once
+FIXED = """            kernel_copy.blocks = {}; memo = {}  # tractive._numba_inline: one memo
             for block_label, block in the_ir.blocks.items():
                 new_block = copy.deepcopy(the_ir.blocks[block_label], memo)
-                kernel_copy.blocks[block_label] = new_block
 """
+"""The same lines with the fix (as many lines, so that numba's line numbers stay right)."""
+
+MARK = "_tractive_one_memo"
+"""Attribute set on the replacement ``inline_ir``."""
 
 APPLIED: bool | None = None
 """True once the fix is in place, False when this numba's source differs (left unchanged),
@@ -58,19 +62,31 @@ def apply() -> bool:
     from numba.core import inline_closurecall
 
     worker = inline_closurecall.InlineWorker
+    original = worker.inline_ir
+    if getattr(original, MARK, False):  # applied by an earlier import of this module
+        APPLIED = True
+        return APPLIED
     try:
-        source = inspect.getsource(worker.inline_ir)
+        source = inspect.getsource(original)
     except (OSError, TypeError):  # pragma: no cover - numba installed without its sources
         APPLIED = False
         return APPLIED
     if source.count(ORIGINAL) != 1:
         APPLIED = False
         return APPLIED
+    first = original.__code__.co_firstlineno
     code = compile(
-        textwrap.dedent(source.replace(ORIGINAL, FIXED)), inline_closurecall.__file__, "exec"
+        "\n" * (first - 1) + textwrap.dedent(source.replace(ORIGINAL, FIXED)),
+        inline_closurecall.__file__,
+        "exec",
+        dont_inherit=True,
     )
-    namespace: dict[str, object] = {}
+    namespace: dict[str, Any] = {}
     exec(code, vars(inline_closurecall), namespace)  # numba's own source with the one edit
-    worker.inline_ir = namespace["inline_ir"]  # type: ignore[method-assign,assignment]
+    fixed = namespace["inline_ir"]
+    fixed.__qualname__ = original.__qualname__
+    fixed.__doc__ = original.__doc__
+    setattr(fixed, MARK, True)
+    worker.inline_ir = fixed  # type: ignore[method-assign]
     APPLIED = True
     return APPLIED
