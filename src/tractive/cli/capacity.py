@@ -152,6 +152,7 @@ def greenshields_cmd(
     _report("Greenshields model", result, as_json, plot)
 
 
+# Look-alike command of spacing_cmd (duplicate check): other options, builder and plot.
 @plot_command(capacity_app, "bike")
 def bike_cmd(
     width: Annotated[str, typer.Option(help="Bike lane width [m].")] = "3.5 m",

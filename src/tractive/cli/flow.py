@@ -54,6 +54,7 @@ LOS_ROWS = (
 of its range, their unit), (the labels of the value, the level and the range)."""
 
 
+# Look-alike command of capacity.greenshields_cmd (duplicate check): other options and builder.
 @app.command("los")
 @handle_errors
 def los_cmd(
@@ -164,6 +165,7 @@ def modes_cmd(
         console.print(f"wrote {plot}")
 
 
+# Look-alike options of capacity.signal_cmd (duplicate check): other options and builder.
 @app.command("arrivals")
 @handle_errors
 def arrivals_cmd(

@@ -9,16 +9,18 @@ const CURVE = 200;
 const NONE = "none";
 
 // [field, label, unit sent, min, max, step, default]; min === 0 with optional: 0 means "none";
-// default null: the API's, from the request schema named by the panel's `schema`
+// default null: the API's, from the request schema named by the panel's `schema` (one default
+// for the library's CLI, the API and the page); a number only where the API has none in the
+// slider's unit (an optional field, a default in another unit)
 // (tables: one row per field; the duplicate check lists the rows of two tables as look-alikes)
 const PANELS = [
   {
-    id: "spacing", title: "Minimum safe spacing (Eq. 2.6, Figs. 2.14/2.15)", path: "/capacity/spacing",
+    id: "spacing", title: "Minimum safe spacing (Eq. 2.6, Figs. 2.14/2.15)", path: "/capacity/spacing", schema: "SpacingIn",
     sliders: [
-      ["reaction_time", "reaction time TE", "s", 0.1, 3, 0.05, 0.5],
-      ["emergency_deceleration", "follower aE", "m/s^2", 0.5, 10, 0.1, 3],
-      ["failure_deceleration", "leader aF", "m/s^2", 0.5, 12, 0.1, 5],
-      ["vehicle_length", "vehicle length L", "m", 1, 200, 0.5, 3],
+      ["reaction_time", "reaction time TE", "s", 0.1, 3, 0.05, null],
+      ["emergency_deceleration", "follower aE", "m/s^2", 0.5, 10, 0.1, null],
+      ["failure_deceleration", "leader aF", "m/s^2", 0.5, 12, 0.1, null],
+      ["vehicle_length", "vehicle length L", "m", 1, 200, 0.5, null],
       ["line_speed", "line speed VL (0: none)", "km/h", 0, 300, 1, 0, true],
     ],
     checks: [["brick_wall", "leader stops dead (brick wall)"]],
@@ -45,10 +47,10 @@ const PANELS = [
     },
   },
   {
-    id: "greenshields", title: "Greenshields (Figs. 2.16/2.17)", path: "/capacity/greenshields",
+    id: "greenshields", title: "Greenshields (Figs. 2.16/2.17)", path: "/capacity/greenshields", schema: "GreenshieldsIn",
     sliders: [
-      ["free_speed", "free speed VF", "km/h", 10, 150, 1, 90],
-      ["jam_density", "jam density ρJ", "veh/km", 20, 250, 1, 100],
+      ["free_speed", "free speed VF", "km/h", 10, 150, 1, null],
+      ["jam_density", "jam density ρJ", "veh/km", 20, 250, 1, null],
       ["wave_speed", "wave speed w (0: none)", "km/h", 0, 40, 0.5, 0, true],
     ],
     numbers: [["capacity_veh_per_h", "capacity Q", "veh/h"], ["critical_speed_kmh", "v_crit", "km/h"],
@@ -72,8 +74,9 @@ const PANELS = [
     },
   },
   {
-    id: "bike", title: "Bike lane (Fig. 2.19)", path: "/capacity/bike",
-    sliders: [["width", "lane width", "m", 1, 6, 0.1, 3.5], ["free_speed", "free speed VF", "km/h", 5, 40, 0.5, 19.3]],
+    id: "bike", title: "Bike lane (Fig. 2.19)", path: "/capacity/bike", schema: "BikeIn",
+    // the API's free speed is 12 mph (19.3 km/h), not in the slider's unit
+    sliders: [["width", "lane width", "m", 1, 6, 0.1, null], ["free_speed", "free speed VF", "km/h", 5, 40, 0.5, 19.3]],
     numbers: [["capacity_bikes_per_h", "capacity Q", "bikes/h"], ["critical_speed_kmh", "v_crit", "km/h"], ["jam_density_bikes_per_km", "jam density", "bikes/km"]],
     draw(r) {
       const c = r.curve;
@@ -87,16 +90,16 @@ const PANELS = [
     id: "rail", title: "Rail: fixed or moving block, dwell (§2.5.5)", path: "/capacity/rail", schema: "RailIn",
     curve: 120, // one rail_line_capacity per speed: about 0.3 ms each
     sliders: [
-      ["line_speed", "line speed vmax", "km/h", 20, 300, 1, 80],
-      ["emergency_deceleration", "aE", "m/s^2", 0.5, 3, 0.05, 1.4],
-      ["train_length", "train length LT", "m", 20, 400, 5, 120],
-      ["aspects", "aspects (fixed block)", "", 3, 6, 1, 3],
+      ["line_speed", "line speed vmax", "km/h", 20, 300, 1, null],
+      ["emergency_deceleration", "aE", "m/s^2", 0.5, 3, 0.05, null],
+      ["train_length", "train length LT", "m", 20, 400, 5, null],
+      ["aspects", "aspects (fixed block)", "", 3, 6, 1, null],
       ["sighting_margin", "sighting margin LE", "m", 0, 500, 5, null],
-      ["dwell_time", "dwell at stations", "s", 0, 120, 1, 0],
-      ["acceleration", "acceleration", "m/s^2", 0.3, 2, 0.05, 1],
+      ["dwell_time", "dwell at stations", "s", 0, 120, 1, null],
+      ["acceleration", "acceleration", "m/s^2", 0.3, 2, 0.05, null],
       ["system_delay", "CBTC delay", "s", 0, 10, 0.1, null],
       ["safety_margin", "CBTC margin", "m", 0, 200, 5, null],
-      ["train_capacity", "passengers per train", "", 0, 3000, 50, 0],
+      ["train_capacity", "passengers per train", "", 0, 3000, 50, null],
     ],
     selects: [["signalling", "signalling", ["fixed-block", "moving-block"]]],
     numbers: [["capacity_trains_per_h", "capacity", "trains/h"], ["headway_s", "headway", "s"], ["limited_by", "limited by", ""],
@@ -120,12 +123,12 @@ const PANELS = [
     },
   },
   {
-    id: "signal", title: "Signalised approach (HCM)", path: "/capacity/signal",
+    id: "signal", title: "Signalised approach (HCM)", path: "/capacity/signal", schema: "SignalIn",
     sliders: [
-      ["saturation_flow", "saturation flow s", "veh/h", 1000, 2200, 10, 1800],
-      ["effective_green", "effective green g", "s", 5, 120, 1, 30],
-      ["cycle_length", "cycle length C", "s", 30, 180, 1, 90],
-      ["lanes", "lanes N", "", 1, 6, 1, 1],
+      ["saturation_flow", "saturation flow s", "veh/h", 1000, 2200, 10, null],
+      ["effective_green", "effective green g", "s", 5, 120, 1, null],
+      ["cycle_length", "cycle length C", "s", 30, 180, 1, null],
+      ["lanes", "lanes N", "", 1, 6, 1, null],
     ],
     numbers: [["capacity_veh_per_h", "capacity c = N·s·g/C", "veh/h"]],
     draw(r) {
@@ -138,17 +141,27 @@ const PANELS = [
   },
 ];
 
-async function withApiDefaults(spec) {
-  // The sliders whose default is null take the API's (data/rail_signalling.toml, one value for
-  // the library, the command line and the page); the schema's default is in the slider's unit.
+const unitText = (u) => (u ?? "").replaceAll("**", "^");
+
+function apiDefault(prop, field, unit) {
+  // The schema's default of a slider's field as a number in the slider's unit: a number (an
+  // integer field, no unit) or "<number> <unit>" in exactly that unit; anything else is refused
+  // (no silently wrong default).
+  const text = String(prop?.default ?? "");
+  const m = /^\s*([-+]?[0-9.]+(?:e[-+]?[0-9]+)?)\s*(.*?)\s*$/i.exec(text);
+  const given = m ? unitText(m[2]) : null;
+  if (!m || given !== unitText(unit) || (given !== "" && unitText(prop["x-unit"]) !== given)) {
+    throw new Error(`${field}: the API's default ${text || "(none)"} is not in the slider's unit ${unit || "(none)"}`);
+  }
+  return parseFloat(m[1]);
+}
+
+export async function withApiDefaults(spec) {
+  // The sliders whose default is null take the API's (e.g. data/rail_signalling.toml: one value
+  // for the library, the command line and the page).
   if (!spec.schema) return spec;
   const props = await schema(spec.schema);
-  const sliders = spec.sliders.map((s) => {
-    if (s[6] !== null) return s;
-    const prop = props[s[0]];
-    if (prop["x-unit"] !== s[2]) throw new Error(`${s[0]}: the API's default is in ${prop["x-unit"]}, the slider in ${s[2]}`);
-    return [...s.slice(0, 6), parseFloat(prop.default), ...s.slice(7)];
-  });
+  const sliders = spec.sliders.map((s) => (s[6] !== null ? s : [...s.slice(0, 6), apiDefault(props[s[0]], s[0], s[2]), ...s.slice(7)]));
   return { ...spec, sliders };
 }
 

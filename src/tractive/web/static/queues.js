@@ -1,17 +1,17 @@
 // Queues tab (seed §2.6, Fig. 2.23): Poisson arrivals during a red time, the probability that
 // the queue outgrows its buffer, and the buffer needed for a target probability
 // (POST /api/v1/queue?curve=N); a Monte Carlo check on demand.
-import { Panel, SliderTab, hline } from "./capacity.js";
+import { Panel, SliderTab, hline, withApiDefaults } from "./capacity.js";
 import { api, axis, el, fmt, showError } from "./core.js";
 
 // The sliders are rows of capacity.js's table form (a look-alike of its tables in the duplicate check).
 const QUEUE = {
-  id: "queue", title: "Queue overflow at a red light (seed §2.6, Fig. 2.23)", path: "/queue",
+  id: "queue", title: "Queue overflow at a red light (seed §2.6, Fig. 2.23)", path: "/queue", schema: "QueueIn",
   sliders: [
-    ["flow", "arrival flow λ", "veh/h", 0, 1800, 10, 600],
-    ["red_time", "red time TR", "s", 5, 120, 1, 30],
-    ["buffer_length", "buffer length LB", "m", 6, 300, 1, 60],
-    ["vehicle_length", "space per vehicle LV", "m", 4, 12, 0.5, 6],
+    ["flow", "arrival flow λ", "veh/h", 0, 1800, 10, null],
+    ["red_time", "red time TR", "s", 5, 120, 1, null],
+    ["buffer_length", "buffer length LB", "m", 6, 300, 1, null],
+    ["vehicle_length", "space per vehicle LV", "m", 4, 12, 0.5, null],
     ["target_probability", "target P(n > NB)", "", -6, -1, 0.1, -3, false, (x) => Number((10 ** x).toPrecision(3))],
   ],
   numbers: [
@@ -43,7 +43,7 @@ export class QueueTab extends SliderTab {
 
   async init() {
     this.error = el("div", { class: "error", hidden: true, id: "queues-error" });
-    this.panel = new Panel(QUEUE, this);
+    this.panel = new Panel(await withApiDefaults(QUEUE), this);
     this.mc = el("div", { id: "queue-mc" });
     const button = el("button", { type: "button", id: "queue-mc-run", text: "Monte Carlo check (200,000 red periods)", onclick: () => this.monteCarlo() });
     this.root.append(
