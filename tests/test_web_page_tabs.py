@@ -305,6 +305,22 @@ def test_capacity_tab(browser, page_server):
     screenshot(browser, "capacity")
 
 
+def test_capacity_panels_start_at_the_api_defaults(browser, page_server):
+    # the sliders take their defaults from the request schema (capacity.js withApiDefaults): each
+    # panel first shows the API's answer to an empty body (the bike's free speed, 12 mph in the
+    # API, is 19.3 km/h on its km/h slider)
+    open_page(browser, page_server, "tab=capacity", "capacity")
+    panels = {
+        "spacing": ({}, ("capacity_veh_per_h", "critical_speed_kmh", "space_headway_m")),
+        "greenshields": ({}, ("capacity_veh_per_h", "critical_speed_kmh")),
+        "bike": ({"free_speed": "19.3 km/h"}, ("capacity_bikes_per_h", "jam_density_bikes_per_km")),
+        "rail": ({}, ("capacity_trains_per_h", "headway_s", "limited_by")),
+        "signal": ({}, ("capacity_veh_per_h",)),
+    }
+    for panel, (body, keys) in panels.items():
+        assert_shown(browser, f"cap-{panel}", api(page_server, f"/capacity/{panel}", body), keys)
+
+
 def test_queues_tab(browser, page_server):
     open_page(browser, page_server, "tab=queues", "queues")
     body = {"flow": "600 veh/h", "red_time": "30 s", "buffer_length": "60 m",

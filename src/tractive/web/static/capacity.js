@@ -75,8 +75,9 @@ const PANELS = [
   },
   {
     id: "bike", title: "Bike lane (Fig. 2.19)", path: "/capacity/bike", schema: "BikeIn",
-    // the API's free speed is 12 mph (19.3 km/h), not in the slider's unit
-    sliders: [["width", "lane width", "m", 1, 6, 0.1, null], ["free_speed", "free speed VF", "km/h", 5, 40, 0.5, 19.3]],
+    // the API's free speed is 12 mph (19.3 km/h), not in the slider's unit; step 0.1 so that the
+    // slider holds 19.3 (with 0.5 the browser rounded it to 19.5)
+    sliders: [["width", "lane width", "m", 1, 6, 0.1, null], ["free_speed", "free speed VF", "km/h", 5, 40, 0.1, 19.3]],
     numbers: [["capacity_bikes_per_h", "capacity Q", "bikes/h"], ["critical_speed_kmh", "v_crit", "km/h"], ["jam_density_bikes_per_km", "jam density", "bikes/km"]],
     draw(r) {
       const c = r.curve;
