@@ -109,7 +109,7 @@ def start_chromium(found: tuple[str, str]):
     for flag in (*CHROMIUM_FLAGS, f"--user-data-dir={profile}"):
         options.add_argument(flag)
     driver = webdriver.Chrome(service=Service(executable_path=found[1]), options=options)
-    driver.set_script_timeout(60)
+    driver.set_script_timeout(300)  # a first request may wait for a kernel compile
     return driver, profile
 
 

@@ -34,7 +34,7 @@ def client():
         yield c
 
 
-def wait(client, job_id, until=lambda j: j["state"] not in ("queued", "running"), timeout=60):
+def wait(client, job_id, until=lambda j: j["state"] not in ("queued", "running"), timeout=300):
     t0 = time.monotonic()
     while time.monotonic() - t0 < timeout:
         job = client.get(f"{API}/jobs/{job_id}").json()

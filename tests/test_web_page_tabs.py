@@ -22,11 +22,17 @@ def api(server: str, path: str, body: dict | None = None) -> dict:
     data = None if body is None else json.dumps(body).encode()
     req = urllib.request.Request(f"{server}/api/v1{path}", data=data,
                                  headers={"Content-Type": "application/json"})  # fmt: skip
-    with urllib.request.urlopen(req, timeout=60) as r:
+    with urllib.request.urlopen(req, timeout=COMPILE_WAIT) as r:
         return json.loads(r.read())
 
 
-def wait(browser, script: str, timeout: float = 30.0, what: str = ""):
+COMPILE_WAIT = 300.0
+"""Seconds a page may take for an answer: the first request of a kind compiles its kernel
+(up to a minute or two on 2 busy CPUs, while another test worker compiles others); an answer
+that never comes still fails, only later."""
+
+
+def wait(browser, script: str, timeout: float = COMPILE_WAIT, what: str = ""):
     """Poll a JavaScript expression until it is truthy; returns its value."""
     deadline = time.monotonic() + timeout
     while True:
@@ -46,7 +52,7 @@ def open_page(browser, server: str, state: str, tab: str) -> None:
     """Load the page with ``state`` in its hash and wait until ``tab`` has run."""
     browser.get("about:blank")  # a new hash alone would not reload the page
     browser.get(f"{server}/#{state}")
-    wait(browser, f"document.querySelector('#tab-{tab}')?.dataset.ready === '1'", 60, tab)
+    wait(browser, f"document.querySelector('#tab-{tab}')?.dataset.ready === '1'", what=tab)
 
 
 def redraws(browser, plot_id: str) -> int:
@@ -341,7 +347,7 @@ def test_microsim_tab(browser, page_server):
     open_page(browser, page_server, "tab=microsim&sim.scenario=signalised-street", "microsim")
     assert not browser.execute_script("return document.querySelector('#tab-microsim').dataset.job")
     browser.execute_script("document.getElementById('sim-run').click()")
-    job = wait(browser, "document.querySelector('#tab-microsim').dataset.done", 120, "the job")
+    job = wait(browser, "document.querySelector('#tab-microsim').dataset.done", what="the job")
     lib = api(page_server, f"/jobs/{job}")
     assert lib["state"] == "done"
     s = lib["result"]["summary"]
