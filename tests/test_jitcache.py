@@ -8,7 +8,6 @@ import importlib
 import select
 import subprocess
 import sys
-import textwrap
 import time
 from pathlib import Path
 
@@ -18,6 +17,28 @@ PACKAGE = Path(_jitcache.__file__).resolve().parent
 PYTHON_ONLY = {"_jit", "_jitcache", "_checks", "units", "errors", "reference"}
 """Modules that kernel modules import for their Python wrappers (or, ``reference``, for their
 uncompiled copies) only: nothing of them is compiled."""
+
+
+KERNEL_MODULE = """
+from tractive._jit import jit_for
+
+njit, _ = jit_for(__name__)
+"""
+"""The head of a kernel module the tests write (a kernel file of their own)."""
+
+KERNEL = """
+
+@njit(cache=True)
+def {name}(x):
+    return x + {add}
+"""
+
+
+def _write_kernels(tmp_path: Path, module: str, **kernels: float) -> None:
+    """Write ``module``.py into ``tmp_path`` with one cached kernel ``name(x) = x + add`` for
+    each of ``kernels`` (name=add)."""
+    body = "".join(KERNEL.format(name=n, add=repr(a)) for n, a in kernels.items())
+    (tmp_path / f"{module}.py").write_text(KERNEL_MODULE + body)
 
 
 def _first_line(proc: subprocess.Popen[str], seconds: float = 60.0) -> str:
@@ -79,20 +100,7 @@ def test_every_kernel_stamp_includes_the_inlined_sources():
 def test_a_kernel_waits_for_another_process_that_holds_the_cache_lock(tmp_path, monkeypatch):
     """A process that saves to the cache holds its lock exclusively; a kernel's cache load in
     this process must wait for it (so no process reads an index half-way through a save)."""
-    (tmp_path / "guarded_mod.py").write_text(
-        textwrap.dedent(
-            """
-            from tractive._jit import jit_for
-
-            njit, _ = jit_for(__name__)
-
-
-            @njit(cache=True)
-            def plus_one(x):
-                return x + 1.0
-            """
-        )
-    )
+    _write_kernels(tmp_path, "guarded_mod", plus_one=1.0)
     monkeypatch.syspath_prepend(str(tmp_path))
     mod = importlib.import_module("guarded_mod")
     cache_dir = Path(mod.plus_one._cache._cache_path)  # __pycache__ or NUMBA_CACHE_DIR's
@@ -129,20 +137,7 @@ def test_a_process_waits_for_another_compiling_the_same_kernel_and_loads_its_res
 ):
     """While one process compiles a kernel (it holds the kernel's lock), another that needs the
     same kernel waits and then loads it from the cache instead of compiling it again."""
-    (tmp_path / "compiled_once.py").write_text(
-        textwrap.dedent(
-            """
-            from tractive._jit import jit_for
-
-            njit, _ = jit_for(__name__)
-
-
-            @njit(cache=True)
-            def plus_two(x):
-                return x + 2.0
-            """
-        )
-    )
+    _write_kernels(tmp_path, "compiled_once", plus_two=2.0)
     monkeypatch.syspath_prepend(str(tmp_path))
     released = tmp_path / "released"
     holder = subprocess.Popen(
@@ -240,25 +235,7 @@ def test_two_threads_compiling_while_another_process_holds_a_kernel_lock_finish(
     thread compiles a plain jit function that calls another kernel: both finish (the kernel
     lock is taken inside numba's compiler lock, so no two threads take them in opposite
     orders; the other way round this deadlocked)."""
-    (tmp_path / "two_kernels.py").write_text(
-        textwrap.dedent(
-            """
-            from tractive._jit import jit_for
-
-            njit, _ = jit_for(__name__)
-
-
-            @njit(cache=True)
-            def k1(x):
-                return x + 1.0
-
-
-            @njit(cache=True)
-            def k2(x):
-                return x + 2.0
-            """
-        )
-    )
+    _write_kernels(tmp_path, "two_kernels", k1=1.0, k2=2.0)
     out = subprocess.run(
         [sys.executable, "-c", DEADLOCK_SCRIPT.format(path=str(tmp_path))],
         capture_output=True,
