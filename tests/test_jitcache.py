@@ -253,13 +253,13 @@ def test_a_forked_child_opens_its_own_lock_file(tmp_path):
     import fcntl
     import os
 
-    parent_fd = _jitcache._fd(str(tmp_path))
+    parent_fd = _jitcache._fd(str(tmp_path / _jitcache.LOCK_NAME))
     assert parent_fd is not None
     fcntl.flock(parent_fd, fcntl.LOCK_EX)
     try:
         pid = os.fork()
         if pid == 0:  # the child: exit code 0 when the parent's lock excludes it
-            fd = _jitcache._fd(str(tmp_path))
+            fd = _jitcache._fd(str(tmp_path / _jitcache.LOCK_NAME))
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:

@@ -1,6 +1,6 @@
 """numba's on-disk kernel cache, made safe for several processes and for edited sources.
 
-numba's cache (``cache=True``) has two gaps that matter to tractive, whose kernels are compiled
+numba's cache (``cache=True``) has three gaps that matter to tractive, whose kernels are compiled
 by several processes at once (``tractive serve --workers N``, a Dask study's workers, a test
 run beside a command) and inline functions of other modules:
 
@@ -17,7 +17,6 @@ run beside a command) and inline functions of other modules:
   into the trip kernels, the records' field offsets). After such an edit numba would load stale
   code. :func:`guard_cache` extends every kernel's stamp with the stamps of all
   :data:`KERNEL_SOURCES`, so an edit to any of them recompiles every kernel once.
-
 * **The same kernel compiled twice.** Two processes that need a kernel the cache does not hold
   yet would both compile it (a minute for the largest kernels): a test run on two workers,
   two job processes, the Dask workers of a study. :func:`guard_cache` also holds an exclusive
@@ -71,10 +70,10 @@ LOCK_NAME = "tractive-numba.lock"
 
 _PACKAGE = Path(__file__).resolve().parent
 _held = threading.local()
-_fds: dict[str, int] = {}
+_fds: dict[str, int] = {}  # lock file -> its open descriptor in this process
 _fds_lock = threading.Lock()
 _thread_turn = threading.RLock()
-_kernel_locks: dict[str, list[int]] = {}  # lock file -> [descriptor, holds in this process]
+_kernel_holds: dict[str, int] = {}  # kernel lock file -> holds in this process
 
 KERNEL_LOCK_WAIT = 900.0
 """Seconds a process waits for another that compiles the same kernel before it compiles the
@@ -86,11 +85,11 @@ def _after_fork() -> None:
     global _fds_lock, _thread_turn
     # the parent's descriptors: closed in the child (closing does not release the parent's
     # locks), and the locks new (a thread of the parent may have held them at the fork)
-    for fd in [*_fds.values(), *(entry[0] for entry in _kernel_locks.values())]:
+    for fd in _fds.values():
         with contextlib.suppress(OSError):
             os.close(fd)
     _fds.clear()
-    _kernel_locks.clear()
+    _kernel_holds.clear()
     _fds_lock = threading.Lock()
     _thread_turn = threading.RLock()
 
@@ -115,17 +114,18 @@ def kernel_sources_stamp() -> tuple[tuple[str, float, int], ...]:
     return tuple(out)
 
 
-def _fd(directory: str) -> int | None:
-    """An open descriptor of the directory's lock file (one per process), None if it cannot
-    be created (a directory that does not exist yet holds no cache to protect)."""
+def _fd(path: str) -> int | None:
+    """An open descriptor of the lock file ``path`` (one per process), None if it cannot be
+    created (a directory that does not exist yet holds no cache to protect); a failure is not
+    kept: the next call tries again."""
     with _fds_lock:
-        fd = _fds.get(directory)
+        fd = _fds.get(path)
         if fd is None:
             try:
-                fd = os.open(os.path.join(directory, LOCK_NAME), os.O_RDWR | os.O_CREAT, 0o666)
+                fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
             except OSError:
                 return None
-            _fds[directory] = fd
+            _fds[path] = fd
         return fd
 
 
@@ -136,7 +136,7 @@ def cache_lock(directory: str, exclusive: bool) -> Iterator[None]:
     if fcntl is None or getattr(_held, "holding", False):
         yield
         return
-    fd = _fd(directory)
+    fd = _fd(os.path.join(directory, LOCK_NAME))
     if fd is None:
         yield
         return
@@ -161,24 +161,17 @@ def kernel_lock(path: str) -> Iterator[None]:
         yield
         return
     with _thread_turn:
-        entry = _kernel_locks.get(path)
-        if entry is None:
-            try:
-                fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
-            except OSError:  # not kept: the next compile tries again
-                yield
-                return
-            entry = _kernel_locks[path] = [fd, 0]
-        fd = entry[0]
-        locked = entry[1] > 0 or _flock_within(fd, KERNEL_LOCK_WAIT)
+        fd = _fd(path)
+        holds = _kernel_holds.get(path, 0)
+        locked = fd is not None and (holds > 0 or _flock_within(fd, KERNEL_LOCK_WAIT))
         if locked:
-            entry[1] += 1
+            _kernel_holds[path] = holds + 1
         try:
             yield
         finally:
-            if locked:
-                entry[1] -= 1
-                if entry[1] == 0:
+            if locked and fd is not None:
+                _kernel_holds[path] -= 1
+                if _kernel_holds[path] == 0:
                     with contextlib.suppress(OSError):
                         fcntl.flock(fd, fcntl.LOCK_UN)
 
