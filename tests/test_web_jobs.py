@@ -34,6 +34,11 @@ def client():
         yield c
 
 
+SERVE_WAIT = 300.0
+"""Seconds ``tractive serve`` may take to answer /health: it runs a demo trip at startup, which
+compiles the route kernel on a fresh cache (35-60 s on 2 busy CPUs)."""
+
+
 def wait(client, job_id, until=lambda j: j["state"] not in ("queued", "running"), timeout=300):
     t0 = time.monotonic()
     while time.monotonic() - t0 < timeout:
@@ -135,7 +140,7 @@ def test_a_real_server_on_loopback():
                     assert json.load(r)["status"] == "ok"
                 break
             except OSError:
-                assert time.monotonic() - t0 < 30 and server.poll() is None, "no server"
+                assert time.monotonic() - t0 < SERVE_WAIT and server.poll() is None, "no server"
                 time.sleep(0.2)
         req = urllib.request.Request(f"{url}/capacity/signal", data=b'{"lanes": 2}',
                                      headers={"Content-Type": "application/json"})  # fmt: skip
@@ -211,7 +216,7 @@ def test_a_server_of_n_workers(workers, tmp_path):
         pids: set[int] = set()
         t0 = time.monotonic()
         while len(pids) < workers:
-            assert time.monotonic() - t0 < 60 and server.poll() is None, f"workers {pids}"
+            assert time.monotonic() - t0 < SERVE_WAIT and server.poll() is None, f"workers {pids}"
             try:
                 with urllib.request.urlopen(f"{url}/health", timeout=2) as r:
                     health = json.load(r)
