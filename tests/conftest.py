@@ -1,7 +1,10 @@
 """Fixtures of the browser tests (tests/test_web_page_tabs.py): tractive's server (uvicorn on a
 free loopback port, in a thread) and a headless Chromium driven by Selenium through
 chromedriver (Debian: ``apt-get install chromium chromium-driver``). Without a Chromium, its
-driver or Selenium the browser tests skip, and the report header says why."""
+driver or Selenium the browser tests skip, and the report header says why.
+
+Also :func:`assert_mean_speed_law`, the check of the recorded resistances of a trip shared by
+the road-load, Davis and wind tests."""
 
 from __future__ import annotations
 
@@ -13,7 +16,26 @@ import threading
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
+
+
+def assert_mean_speed_law(v, got, law, min_exact: float = 0.9) -> None:
+    """The resistance recorded for each step (``got[k]``: the row at the step's end, N) against
+    ``law(speed)`` (N, increasing in speed), the speeds ``v`` of the rows: every moving step's
+    force lies between the law at its start and end speeds, and in at least ``min_exact`` of
+    them (the steps that meet their demand) it is the law at the mean speed (v0 + v1)/2 to
+    1e-12 (tractive.physics.step: the resistances at the step's mean speed)."""
+    v = np.asarray(v, dtype=float)
+    v0, v1, g = v[:-1], v[1:], np.asarray(got, dtype=float)[1:]
+    moving = (v0 > 0) | (v1 > 0)
+    lo, hi = law(np.minimum(v0, v1)), law(np.maximum(v0, v1))
+    tol = 1e-9 + 1e-12 * np.abs(hi)
+    inside = (g >= lo - tol) & (g <= hi + tol)
+    assert inside[moving].all(), np.flatnonzero(moving & ~inside)[:10]
+    exact = np.isclose(g, law(0.5 * (v0 + v1)), rtol=1e-12, atol=1e-9)
+    assert exact[moving].mean() >= min_exact, exact[moving].mean()
+
 
 ARTIFACTS = Path(__file__).resolve().parents[1] / "test-artifacts"
 """Screenshots of the browser tests (git-ignored)."""

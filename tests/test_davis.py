@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import assert_mean_speed_law
 
 import tractive as T
 from tractive.errors import ParameterError
@@ -56,15 +57,15 @@ def test_per_mass_terms_follow_the_load():
 
 
 def test_kernel_books_the_davis_resistance():
-    """Reference: the NumPy law at each step's start speed: the trip kernel's rolling and air
+    """Reference: the NumPy law at each step's mean speed: the trip kernel's rolling and air
     forces of a Davis train on a flat line are A + B·v and C·v², also in a batch of loads."""
     veh = _car()
     trip = T.simulate(veh, T.Route.simple(3000.0, speed_limit=80 / 3.6), dt=0.5)
     r = trip.to_pandas()
-    v0 = r["speed_mps"].to_numpy()[:-1]
+    v = r["speed_mps"].to_numpy()
     a, b, c = veh.road_load_coefficients
-    np.testing.assert_allclose(r["rolling_resistance_n"].to_numpy()[1:], a + b * v0, rtol=1e-12)
-    np.testing.assert_allclose(r["air_drag_n"].to_numpy()[1:], c * v0**2, rtol=1e-12, atol=1e-9)
+    assert_mean_speed_law(v, r["rolling_resistance_n"], lambda u: a + b * u)
+    assert_mean_speed_law(v, r["air_drag_n"], lambda u: c * u * u)
     heavy = veh.replace(cargo_mass=20000.0)
     tab = T.simulate_many([veh, heavy], T.Route.simple(3000.0, speed_limit=80 / 3.6), 0.5)
     one = T.simulate(heavy, T.Route.simple(3000.0, speed_limit=80 / 3.6), 0.5).summary()

@@ -109,7 +109,10 @@ def test_fusion_fuel_energy_within_3_percent_of_fastsim() -> None:
     """Against an independent model (not a measurement): FASTSim 3.1's fuel energy of its own
     2012 Ford Fusion on UDDS and HWFET, recorded once from FASTSim (tests/data/fastsim/
     fusion_fuel_fastsim.json says how). The vehicle file is the FASTSim YAML written out; the
-    issue's goal is 3 %; today the difference is below 0.1 %."""
+    issue's goal is 3 %; today the difference is +0.008 % (UDDS) and +0.012 % (HWFET), and the
+    traction work at the engine (WM = traction at the wheel / ηT, FASTSim's energy_prop) differs
+    by +0.013 % and +0.017 % (issue 10's 0.1 % for road-load energies; −0.17 % and −0.08 %
+    while the step took the resistances at its start speed)."""
     rec = json.loads((DATA / "fusion_fuel_fastsim.json").read_text())
     veh = Vehicle.from_toml(DATA / "2012_ford_fusion.toml")
     for cycle in ("udds", "hwfet"):
@@ -117,7 +120,9 @@ def test_fusion_fuel_energy_within_3_percent_of_fastsim() -> None:
         assert trip.status == "ok"
         fs = rec["fuel_energy_j"][cycle]
         assert abs(trip.fuel_energy / fs - 1.0) <= 0.03, cycle
-        assert abs(trip.fuel_energy / fs - 1.0) <= 0.002, cycle  # what it is today (guard)
+        assert abs(trip.fuel_energy / fs - 1.0) <= 5e-4, cycle  # what it is today (guard)
+        wm = rec["engine_propulsion_energy_j"][cycle]
+        assert abs(trip.ledger.motor_energy / wm - 1.0) <= 1e-3, cycle
 
 
 def test_petrol_car_preset_is_plausible_on_udds_and_hwfet() -> None:

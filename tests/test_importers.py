@@ -152,16 +152,16 @@ def _prius_balanced(vehicle):
 
 
 def test_fastsim_hybrid_against_fastsims_own_balanced_run():
-    """Against an independent model (not a measurement): FASTSim 3.1's charge-balanced run of
-    its Prius (tests/data/fastsim/prius_fuel_fastsim.json, recorded once). The vehicle is the
-    same, so the road load agrees as for the Fusion (rolling +0.07 %: FASTSim's g 9.8; air and
-    inertia to 0.03 %; traction at dt = 1 s -0.15 %: tractive's step takes the drag at its
-    start speed). The energy managements differ (docs/validation.md): FASTSim's RGWDB drives
-    with the motor first and runs the engine at its best-efficiency power, charging through
-    the motor (η 0.85) and the battery; tractive's rule drives with the engine above the launch
-    speed. So tractive's fuel is lower, and by what the two rules lose in the motor and the
-    battery: the engine works less by the difference of those losses (to 0.3 %), and burns at
-    its map's efficiency at or above the best-efficiency power (0.32-0.38)."""
+    """Against an independent model (not a measurement): FASTSim 3.1's charge-balanced run of its
+    Prius (tests/data/fastsim/prius_fuel_fastsim.json, recorded once). The vehicle is the same,
+    so the road load agrees as for the Fusion (rolling +0.07 %: FASTSim's g 9.8; air and inertia to
+    1e-5; traction at dt = 1 s +0.012 % and +0.017 %: both take the step's resistances at its
+    mean speed). The energy managements differ (docs/validation.md): FASTSim's RGWDB drives with
+    the motor first and runs the engine at its best-efficiency power, charging through the motor
+    (η 0.85) and the battery; tractive's rule drives with the engine above the launch speed. So
+    tractive's fuel is lower, and by what the two rules lose in the motor and the battery: the
+    engine works less by the difference of those losses (to 0.3 %), and burns at its map's
+    efficiency at or above the best-efficiency power (0.32-0.38)."""
     rec = json.loads((DATA / "fastsim" / "prius_fuel_fastsim.json").read_text())
     trips = _prius_balanced(import_fastsim(PRIUS).vehicle)
     for cyc, trip in trips.items():
@@ -170,7 +170,7 @@ def test_fastsim_hybrid_against_fastsims_own_balanced_run():
         fs = {k[: -len("_energy_j")]: v[cyc] for k, v in rec.items() if k.endswith("_energy_j")}
         assert led.rolling_energy == pytest.approx(fs["rolling"], rel=1e-3), cyc
         assert led.air_energy == pytest.approx(fs["air"], rel=1e-3), cyc
-        assert led.traction_energy == pytest.approx(fs["traction"], rel=2e-3), cyc
+        assert led.traction_energy == pytest.approx(fs["traction"], rel=1e-3), cyc
         assert led.auxiliary_energy == pytest.approx(fs["aux"], rel=1e-9), cyc
         assert led.brake_energy <= 1e-3 * fs["brake"]  # the motor brakes, as in FASTSim
         # the engine's work differs by the difference of the motor's and battery's losses

@@ -8,7 +8,6 @@
 
 from __future__ import annotations
 
-import itertools
 import math
 
 import numpy as np
@@ -183,7 +182,7 @@ def ivp_case() -> dict[str, object]:
     assert sol.success
     p = _row(veh)
     errors = {}
-    for dt in (0.4, 0.2, 0.1, 0.05, 0.01):
+    for dt in (0.5, 0.4, 0.25, 0.2, 0.1, 0.08, 0.05, 0.02, 0.01):
         t, v, s = _integrate(p, veh, 1.0, dt, 60.0, GRADE)
         idx = np.round(t_eval / dt).astype(int)
         assert np.allclose(t[idx], t_eval)
@@ -204,29 +203,28 @@ def test_full_traction_converges_to_solve_ivp(ivp_case: dict[str, object]) -> No
     """Reference: scipy solve_ivp (DOP853, rtol = atol = 1e-10) of
     ME·dv/dt = min(Fmax, ηT·P/v) − (r0 + k·v²)·M·g·cos α − ½·cx·ρ·S·v² − M·g·sin α, ds/dt = v.
 
-    The kernel holds the resistances at the start-of-step speed: first order. Measured (max over
-    t = 0, 2, ..., 60 s): dt = 0.4/0.2/0.1/0.05 s give speed errors 6.8e-3/3.3e-3/1.7e-3/8.3e-4
-    m/s (ratios 2.03, 1.99, 2.03) and position errors 0.31/0.16/0.084/0.041 m (ratios 1.93, 1.91,
-    2.04).
+    The kernel holds the resistances at the step's mean speed and the power over the step at
+    ηT·P (work-exact): second order. The one step that crosses the switch from the force to
+    the power limit (3.8 m/s) has a local error of order dt² wherever the switch falls in it,
+    so err/dt² scatters with the grid. Measured (max over t = 0, 2, ..., 60 s) for dt from
+    0.5 to 0.01 s: speed err/dt² 0.008-0.10 m/s³, position 0.10-0.99 m/s²;
+    the first-order scheme of the start-of-step resistances had 1.7e-3 m/s at dt = 0.1 s
+    (here 6.2e-4) and 1.6e-4 at 0.01 s (here 2.2e-6). Bounds: 0.15·dt² m/s and 1.5·dt² m.
     """
     errors: dict[float, tuple[float, float]] = ivp_case["errors"]  # type: ignore[assignment]
-    dts = (0.4, 0.2, 0.1, 0.05)
-    for coarse, fine in itertools.pairwise(dts):
-        for j in (0, 1):
-            ratio = errors[coarse][j] / errors[fine][j]
-            assert 1.8 < ratio < 2.2, (coarse, j, ratio)
+    for dt, (ev, es) in errors.items():
+        assert ev <= 0.15 * dt * dt, (dt, ev)
+        assert es <= 1.5 * dt * dt, (dt, es)
 
 
 def test_full_traction_error_at_small_dt_is_bounded(ivp_case: dict[str, object]) -> None:
-    """Reference: solve_ivp as above. First order means err(dt) ≈ C·dt; C measured at dt = 0.05 s
-    (C_v ≈ 0.017 s⁻¹·m/s, C_s ≈ 0.82 m/s) predicts err(0.01) ≈ 1.7e-4 m/s and 8.2e-3 m; measured
-    1.6e-4 m/s and 7.9e-3 m. Bound: 1.2·C·0.01 and the absolute values 2.5e-4 m/s, 1.2e-2 m
-    (0.0012 % of the 960 m run), far above the reference's own error (~2e-8 m/s vs Radau)."""
+    """Reference: solve_ivp as above. At dt = 0.01 s the speed error is 2.2e-6 m/s and the
+    position error 1.6e-5 m (measured; the start-of-step resistances gave 1.6e-4 m/s and
+    7.9e-3 m): bounds 1e-5 m/s and 1e-4 m (1e-5 % of the 960 m run), far above the reference's
+    own error (~2e-8 m/s vs Radau)."""
     errors: dict[float, tuple[float, float]] = ivp_case["errors"]  # type: ignore[assignment]
     ev, es = errors[0.01]
-    cv, cs = errors[0.05][0] / 0.05, errors[0.05][1] / 0.05
-    assert ev <= 1.2 * cv * 0.01 and ev <= 2.5e-4
-    assert es <= 1.2 * cs * 0.01 and es <= 1.2e-2
+    assert ev <= 1e-5 and es <= 1e-4
 
 
 # ---- 4. compiled kernel vs its pure-Python reference -----------------------------------------

@@ -107,7 +107,7 @@ def test_map_of_the_loss_model_gives_its_energies_within_the_bilinear_bound(wher
     bound = bilinear_bound(a, v_axis, f_axis)
     la, lb = a.ledger, b.ledger
     assert 0 < bound < 0.03 * la.drive_loss_energy  # the bound is tight enough to mean something
-    assert abs(lb.drive_loss_energy - la.drive_loss_energy) <= bound
+    assert abs(lb.drive_loss_energy - la.drive_loss_energy) <= bound * (1 + 1e-9)
     assert abs(lb.battery_energy - la.battery_energy) <= bound * (1 + 1e-9)
     assert lb.relative_electric_residual <= 1e-9 and lb.relative_residual <= 1e-9
 
@@ -197,10 +197,11 @@ def test_battery_limit_with_a_map_feeds_back_into_the_step() -> None:
 
 # ---- the torque limit ------------------------------------------------------------------------
 def test_launch_is_torque_limited_at_the_maps_curve() -> None:
-    """From rest against a trace it cannot follow: a = (ηT·Tmax(v)·i/r − FR(v))/ME over each
-    of the first steps (force at the start speed; the power limit far away at low speed), with
-    Tmax falling linearly from 180 N·m at 0 to 90 N·m at 2000 rpm; and the electric brake
-    force stays within Tmax(v)·i/r/ηT."""
+    """From rest against a trace it cannot follow: a = (ηT·Tmax(v0)·i/r − FR(v̄))/ME over each
+    of the first steps (the force limit at the start speed v0, the resistances at the limited
+    step's mean speed v̄ = v0 + a0·dt/2 with a0 from the resistances at v0; the power limit far
+    away at low speed), with Tmax falling linearly from 180 N·m at 0 to 90 N·m at 2000 rpm; and
+    the electric brake force stays within Tmax(v)·i/r/ηT."""
     w = [0.0, 2000 * np.pi / 30, W_TOP]
     t = [0.0, 100.0, 250.0]
     drive = table_drive(w, t, np.full((3, 3), 0.9), max_torque=[180.0, 90.0, 90.0])
@@ -218,8 +219,10 @@ def test_launch_is_torque_limited_at_the_maps_curve() -> None:
     for k in range(1, 6):
         v0 = r["v"][k - 1]
         tmax = np.interp(v0 * I_GEAR / R_WHEEL, w, [180.0, 90.0, 90.0])
-        fr = a_abc[0] + a_abc[1] * v0 + a_abc[2] * v0 * v0
-        a = (0.98 * tmax * I_GEAR / R_WHEEL - fr) / veh.equivalent_mass
+        fr = lambda u: a_abc[0] + a_abc[1] * u + a_abc[2] * u * u  # noqa: E731
+        flim = 0.98 * tmax * I_GEAR / R_WHEEL
+        vm = v0 + 0.5 * (flim - fr(v0)) / veh.equivalent_mass * 0.05
+        a = (flim - fr(vm)) / veh.equivalent_mass
         assert r["a"][k] == pytest.approx(a, rel=1e-9)
     assert r["v"][5] < 1.0  # still far below the trace: the limit bound
     braking = r["feb"][1:] > 0
@@ -330,7 +333,9 @@ def test_fastsim_bev_import_keeps_its_motor_map() -> None:
 def test_fastsim_zoe_battery_energy_within_0p1_percent_of_fastsim() -> None:
     """An independent model, not a measurement: tractive's battery terminal energy of the
     imported Zoe against FASTSim 3.1's own run (tests/data/fastsim/zoe_battery_fastsim.json).
-    Today −0.035 % (UDDS) and −0.002 % (HWFET) at dt = 1 s; the motor loss within 0.2 %."""
+    Today +0.025 % (UDDS) and +0.022 % (HWFET) at dt = 1 s, the motor loss +0.003 % and
+    +0.009 % (−0.035 %, −0.002 %, −0.19 %, −0.13 % while the step took the resistances at its
+    start speed): guarded at 0.1 % both."""
     rec = json.loads((DATA / "zoe_battery_fastsim.json").read_text())
     veh = import_fastsim(ZOE).vehicle
     for cyc in ("udds", "hwfet"):
@@ -338,7 +343,7 @@ def test_fastsim_zoe_battery_energy_within_0p1_percent_of_fastsim() -> None:
         lg = trip.ledger
         assert trip.status == "ok"
         assert lg.battery_energy == pytest.approx(rec["battery_energy_j"][cyc], rel=1e-3)
-        assert lg.drive_loss_energy == pytest.approx(rec["motor_loss_j"][cyc], rel=2e-3)
+        assert lg.drive_loss_energy == pytest.approx(rec["motor_loss_j"][cyc], rel=1e-3)
         assert lg.auxiliary_energy == pytest.approx(rec["auxiliary_energy_j"][cyc], rel=1e-9)
         assert lg.brake_energy == rec["friction_brake_j"][cyc] == 0.0
 

@@ -14,6 +14,7 @@ import tomllib
 
 import numpy as np
 import pytest
+from conftest import assert_mean_speed_law
 from scipy.integrate import solve_ivp
 
 import tractive as T
@@ -129,10 +130,11 @@ def _coast(veh: T.Vehicle, v0: float, dt: float, t_end: float) -> np.ndarray:
     return v
 
 
-def test_coast_down_matches_solve_ivp_first_order() -> None:
+def test_coast_down_matches_solve_ivp_second_order() -> None:
     """Brakes off from 100 km/h on flat ground: the speed trace against
-    ME·dv/dt = −(A + B·v + C·v²) solved with rtol 1e-10. The step holds the forces of the start
-    speed (explicit Euler in v), so the error is first order in dt."""
+    ME·dv/dt = −(A + B·v + C·v²) solved with rtol 1e-10. A coasting step holds the forces of
+    its mean speed predicted from those at the start speed (Heun's predictor-corrector in v),
+    so the error is second order in dt: it falls 4× per halving (measured 4.00, 4.00)."""
     veh = _car()
     a_, b_, c_, me = veh.road_load_a, veh.road_load_b, veh.road_load_c, veh.equivalent_mass
     v0, t_end = 100 / 3.6, 60.0
@@ -150,9 +152,9 @@ def test_coast_down_matches_solve_ivp_first_order() -> None:
     for dt in (0.1, 0.05, 0.025):
         v = _coast(veh, v0, dt, t_end)
         errs.append(float(np.max(np.abs(v[:: round(1.0 / dt)] - sol.y[0]))))
-    assert errs[0] < 5e-3  # m/s after a minute of coasting from 27.8 m/s
+    assert errs[0] < 1e-4  # m/s after a minute of coasting from 27.8 m/s
     for e1, e2 in itertools.pairwise(errs):
-        assert e1 / e2 == pytest.approx(2.0, rel=0.05)
+        assert e1 / e2 == pytest.approx(4.0, rel=0.05)
     # the deceleration at 100 km/h is the coast-down force: a sanity figure (~0.3 m/s²)
     assert 0.2 < (v0 - sol.y[0][1]) < 0.5
 
@@ -167,16 +169,11 @@ def test_trip_with_abc_closes_the_ledger_and_books_terms() -> None:
     v = df["speed_mps"].to_numpy()
     cosa = 1.0 / math.sqrt(1.0 + 0.03**2)
     assert trip.ledger.friction_energy > 0
-    # air force recorded per step is C·v0² (the start speed of each step)
+    # the forces recorded per step: C·v² and A·cos α + B·v at the step's mean speed
     rows = trip.records
-    np.testing.assert_allclose(
-        rows[1:, K.R_FAIR], veh.road_load_c * rows[:-1, K.R_V] ** 2, rtol=1e-12, atol=1e-9
-    )
-    moving = rows[:-1, K.R_V] > 0
-    expect_roll = veh.road_load_a * cosa + veh.road_load_b * rows[:-1, K.R_V]
-    np.testing.assert_allclose(
-        rows[1:, K.R_FROLL][moving], expect_roll[moving], rtol=1e-12, atol=1e-9
-    )
+    assert_mean_speed_law(rows[:, K.R_V], rows[:, K.R_FAIR], lambda u: veh.road_load_c * u * u)
+    law = lambda u: veh.road_load_a * cosa + veh.road_load_b * u  # noqa: E731
+    assert_mean_speed_law(rows[:, K.R_V], rows[:, K.R_FROLL], law)
     assert v.max() <= 90 / 3.6 + 1e-9
     # the batch kernel gives the same trip
     row = T.simulate_many([veh], rt, 0.1).iloc[0]

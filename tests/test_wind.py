@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
-import numpy as np
+from functools import partial
+
 import pytest
+from conftest import assert_mean_speed_law
 
 import tractive as T
 from tractive.physics import forces as F
@@ -23,7 +25,7 @@ def test_air_drag_with_wind_closed_form():
 
 
 def test_kernels_use_the_wind_and_no_wind_is_unchanged():
-    """Reference: the NumPy law at each step's start speed; with w = 0 the trip is the same
+    """Reference: the NumPy law at each step's mean speed; with w = 0 the trip is the same
     bit for bit as without the option."""
     car = T.preset("car")
     calm = T.follow_cycle(car, "hwfet", dt=1.0)
@@ -31,11 +33,10 @@ def test_kernels_use_the_wind_and_no_wind_is_unchanged():
     assert calm.summary() == zero.summary()
     windy = T.follow_cycle(car, "hwfet", dt=1.0, head_wind="20 km/h")
     r = windy.to_pandas()
-    v0 = r["speed_mps"].to_numpy()[:-1]
-    moving = v0 > 0  # at rest the brakes hold the car: no force does work
-    expect = F.air_drag(v0, car.drag_coefficient, car.frontal_area, car.air_density, 20 / 3.6)
-    got = r["air_drag_n"].to_numpy()[1:]
-    np.testing.assert_allclose(got[moving], expect[moving], rtol=1e-12)
+    law = partial(F.air_drag, drag_coefficient=car.drag_coefficient,
+                  frontal_area=car.frontal_area, air_density=car.air_density,
+                  head_wind=20 / 3.6)  # fmt: skip
+    assert_mean_speed_law(r["speed_mps"], r["air_drag_n"], law)
     assert windy.summary()["air_energy_kwh"] > calm.summary()["air_energy_kwh"]
     route = T.simulate(car, "demo-urban", head_wind="-3 m/s").summary()
     assert route["air_energy_kwh"] < T.simulate(car, "demo-urban").summary()["air_energy_kwh"]

@@ -48,6 +48,8 @@ except ImportError:  # pragma: no cover - Windows
 KERNEL_SOURCES = (
     "constants.py",
     "physics/records.py",
+    "physics/limits.py",
+    "physics/elevation.py",
     "physics/step.py",
     "drive/_kernel_common.py",
     "drive/_kernel_map.py",

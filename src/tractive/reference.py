@@ -47,6 +47,12 @@ def _loader(name: str, filename: str, doc: str) -> Callable[[], ModuleType]:
     return cache(load_file)
 
 
+load_limits = _loader(
+    "load_limits", "physics/limits.py", "The uncompiled traction limits of the tables."
+)
+load_elevation = _loader(
+    "load_elevation", "physics/elevation.py", "The uncompiled elevation gain of a step."
+)
 load_step = _loader("load_step", "physics/step.py", "The uncompiled physics step.")
 load_map = _loader(
     "load_map", "drive/_kernel_map.py", "The uncompiled motor-map helpers of the trip kernels."

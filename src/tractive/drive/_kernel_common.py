@@ -53,6 +53,7 @@ __all__ = [
     "resistance",
     "start_trip",
     "step",
+    "step_at",
     "tables_of",
     "traction_limits",
     "write_row",
@@ -83,8 +84,10 @@ MOTOR record ``m`` of the map."""
 # compile time, so the helpers are bound to module names here, from the compiled or, for the
 # uncompiled test reference, the uncompiled module: the one switch, not a second copy.
 step = _S.step
+step_at = _S.step_at
 adhesion_cap = _S.adhesion_cap
 resistance = _S.resistance
+resistance_speed = _S.resistance_speed
 graded = _S.graded
 phys_of = _S.phys_of
 transmission_eta = _S.transmission_eta
@@ -309,9 +312,11 @@ def battery_room(e, voc, soc, dt):
 
 
 @njit(cache=True, inline="always")
-def electric_limits(e, ph, voc, soc, v, a_dem, cosa, sina, dt, eta, fcap, crv, pgen):
+def electric_limits(e, ph, voc, soc, v, a_dem, vr, cosa, sina, dt, eta, fcap, crv, pgen):
     """The limits of one step (dt s) from the electric powertrain at its start speed v (m/s),
-    demanded acceleration a_dem (m/s²), state of charge and Voc (V), and the largest power
+    demanded acceleration a_dem (m/s²) and the speed vr of its resistances
+    (:func:`~tractive.physics.step.resistance_speed`, as :func:`step_at` takes it), state of
+    charge and Voc (V), and the largest power
     ``pgen`` (W) a series hybrid's generator adds to the DC bus (0 otherwise): returns (Phys for
     :func:`step`, traction force limit N).
 
@@ -331,7 +336,8 @@ def electric_limits(e, ph, voc, soc, v, a_dem, cosa, sina, dt, eta, fcap, crv, p
     limit at v (:func:`motor_force_limit`: traction FT <= ηT·Flim, electric brake FEB <=
     Flim/ηT)."""
     fg = ph.mtot * G
-    froll, fair = resistance(ph, v, fg, cosa, crv)
+    # the resistances where :func:`step` takes them, so that both see the same braking sign
+    froll, fair = resistance(ph, vr, fg, cosa, crv)
     braking = ph.me * a_dem + froll + fair + fg * sina < 0.0
     pch, pb = battery_room(e, voc, soc, dt)
     if braking:

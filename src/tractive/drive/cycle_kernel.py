@@ -36,6 +36,7 @@ prange = _C.prange
 book = _C.book
 write_row = _C.write_row
 step = _C.step
+step_at = _C.step_at
 graded = _C.graded
 phys_of = _C.phys_of
 driver_of = _C.driver_of
@@ -151,6 +152,7 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
             cosa = samples[ig]["cos"]
             sina = grade * cosa
         a_cmd = (vt - v) / h
+        vr = v if ph.euler else 0.5 * (v + vt)  # resistance_speed(ph, v, a_cmd, h), no division
         eta0, fcap = traction_limits(
             stage_v, stage_eta, nstage, ph.fmax, curve_v, curve_f, ncurve, v
         )
@@ -158,10 +160,10 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
         voc = 0.0
         if e.on:
             voc, j_ocv = ocv(ocv_soc, ocv_v, nocv, soc, j_ocv)
-            ph_s, fcap = electric_limits(e, ph, voc, soc, v, a_cmd, cosa, sina, h, eta0, fcap, 0.0,
-                                         pgen)  # fmt: skip
-        v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, _stalled = step(
-            ph_s, eta0, fcap, v, a_cmd, False, cosa, sina, h, 0.0
+            ph_s, fcap = electric_limits(e, ph, voc, soc, v, a_cmd, vr, cosa, sina, h, eta0, fcap,
+                                         0.0, pgen)  # fmt: skip
+        v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, _stalled = step_at(
+            ph_s, eta0, fcap, v, a_cmd, vr, False, cosa, sina, h, 0.0
         )
         crossing = graded_trace and ig + 1 < n and st[ig + 1] < t1
         dh = 0.0

@@ -39,6 +39,7 @@ book_engine = _C.book_engine
 write_row = _C.write_row
 step = _C.step
 resistance = _C.resistance
+resistance_speed = _C.resistance_speed
 graded = _C.graded
 phys_of = _C.phys_of
 transmission_eta = _C.transmission_eta
@@ -192,7 +193,8 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
         voc = 0.0
         if e.on and not coast:
             voc, j_ocv = ocv(ocv_soc, ocv_v, nocv, soc, j_ocv)
-            ph_s, fcap = electric_limits(e, ph, voc, soc, v, a_cmd, cosa, sina, dt, eta_v, fcap,
+            vr = resistance_speed(ph, v, a_cmd, dt)
+            ph_s, fcap = electric_limits(e, ph, voc, soc, v, a_cmd, vr, cosa, sina, dt, eta_v, fcap,
                                          crv, pgen)  # fmt: skip
         elif e.on:
             voc, j_ocv = ocv(ocv_soc, ocv_v, nocv, soc, j_ocv)

@@ -11,6 +11,18 @@ steps of ``dt`` with every force held constant over the step:
 With the mean-speed update ``½·ME·(v1² − v0²) = ΣF·(s1 − s0)``, so the discrete work of all forces
 equals the change of kinetic plus potential energy to rounding (seed §2.4.2), at any dt.
 
+The speed-dependent resistances (rolling with its v² term, air drag, coast-down B·v and C·v²)
+are held at the step's mean speed (midpoint rule, second order in dt), not at its start
+speed (first order): at the mean speed of the demanded step, ``v0 + a_dem·dt/2`` (``v0/2``
+when the demand stops the vehicle inside the step); when a force or the power limit binds,
+at the mean speed of the limited step (taken again once); coasting, at the mean speed
+predicted from the resistances at v0. The resistances then do the same work over a step as
+``FR(v̄)·v̄·dt``, the rule of FASTSim and ADVISOR (drag power ½·ρ·cx·S·v̄³ at the step's mean
+speed v̄), and a cycle's road-load energies at dt = 1 s agree with its own dt → 0 limit to
+about 0.01 % (at the start speed: 0.2 % low in traction on UDDS). The Euler scheme keeps the
+seed's forces at v0. Whatever the speed taken, the forces are constant over the step, so the
+energy balance above stays exact.
+
 Traction is limited by the force limit at low speed (adhesion, tabulated effort curve) and by
 power: when the power limit binds, the traction force over the step is the constant force whose
 work over the step is exactly ``ηT·Pmax·dt`` (a quadratic in v1), so a full-power run without
@@ -36,12 +48,25 @@ from __future__ import annotations
 import math
 from collections import namedtuple
 
-import numpy as np
-
 from tractive._jit import jit_for
 from tractive.constants import STANDARD_GRAVITY
 
+if __name__.endswith("_reference"):
+    from tractive.reference import load_elevation, load_limits
+
+    _L = load_limits()
+    _E = load_elevation()
+else:
+    from tractive.physics import elevation as _E
+    from tractive.physics import limits as _L
+
 njit, prange = jit_for(__name__)
+
+transmission_eta = _L.transmission_eta
+force_cap = _L.force_cap
+traction_limits = _L.traction_limits
+elevation_gain = _E.elevation_gain
+_sine_range = _E._sine_range
 
 G = STANDARD_GRAVITY
 """Standard gravity, m/s² (a compile-time constant of the kernels)."""
@@ -113,6 +138,24 @@ def resistance(ph, v, fg, cosa, crv):
 
 
 @njit(cache=True, inline="always")
+def mean_speed(v0, a, dt):
+    """Mean speed of a step from v0 (m/s) at constant acceleration a (m/s²) over dt (s), m/s:
+    v0 + a·dt/2, or v0/2 when the step stops inside dt (the mean while it moves)."""
+    # v0 + a·dt/2 >= v0/2 exactly when the step does not stop: one max, no branch
+    return max(v0 + 0.5 * a * dt, 0.5 * v0)
+
+
+@njit(cache=True, inline="always")
+def resistance_speed(ph, v0, a_dem, dt):
+    """The speed (m/s) at which :func:`step` evaluates the resistances of a step demanding a_dem
+    (m/s²): the step's mean speed under the demand (:func:`mean_speed`), v0 for the Euler
+    scheme."""
+    if ph.euler:
+        return v0
+    return mean_speed(v0, a_dem, dt)
+
+
+@njit(cache=True, inline="always")
 def adhesion_cap(ph, v, fg, cosa):
     """Traction limit from adhesion at speed v (m/s), N: μ(v)·FG·cos α·s/(1 + x·μ), at most
     μ·FG·cos α (the whole weight on the driven wheels); ``fg`` = Mtot·g. The law of
@@ -128,60 +171,80 @@ def adhesion_cap(ph, v, fg, cosa):
 
 
 @njit(cache=True, inline="always")
-def transmission_eta(stage_v, stage_eta, nstage, v):
-    """ηT at speed v from stage tables (start speeds increasing, m/s; efficiencies): the
-    efficiency of the last stage starting at or below v. (No early exit from the loop: a single
-    exit lets numba's reference-count pruning drop the per-call increments of the tables.)"""
-    e = stage_eta[0]
-    for i in range(1, nstage):
-        if v >= stage_v[i]:
-            e = stage_eta[i]
-    return e
+def _power_speed(me, v0, pw, fres, dt):
+    """End speed (m/s) of a step at constant traction power pw (W) against the resistance fres
+    (N) held over it: the root of ME·(v1² − v0²) = 2·pw·dt − fres·(v0 + v1)·dt, or −1 when
+    there is none with v0 + v1 > 0."""
+    b = fres * dt
+    c = me * v0 * v0 + 2.0 * pw * dt - b * v0
+    disc = b * b + 4.0 * me * c
+    if disc > 0.0:
+        v1p = (-b + math.sqrt(disc)) / (2.0 * me)
+        if v0 + v1p > 0.0:
+            return v1p
+    return -1.0
 
 
 @njit(cache=True, inline="always")
-def force_cap(fmax, curve_v, curve_f, ncurve, v):
-    """Traction force limit at v apart from power and adhesion, N: the limit ``fmax`` (motor
-    force) and the tabulated effort curve (linear between its points, constant beyond; the
-    first ``ncurve`` rows, none when 0; the arrays have at least one row)."""
-    # every table read before any branch, so that numba's reference-count pruning drops the
-    # per-call increments of the tables (see transmission_eta); the tables have >= 1 row
-    # (padded) and increasing speeds
-    j = 0  # points below v: v lies in (curve_v[j - 1], curve_v[j]]
-    for i in range(ncurve):
-        if curve_v[i] < v:
-            j += 1
-    last = max(ncurve - 1, 0)
-    lo = max(j - 1, 0)
-    hi = min(j, last)
-    v_lo = curve_v[lo]
-    v_hi = curve_v[hi]
-    v_last = curve_v[last]
-    f_lo = curve_f[lo]
-    f_hi = curve_f[hi]
-    f_last = curve_f[last]
-    f = fmax
-    if ncurve > 0:
-        if j == 0:
-            fc = f_lo
-        elif v >= v_last:
-            fc = f_last
-        else:
-            w = (v - v_lo) / (v_hi - v_lo)
-            fc = f_lo + w * (f_hi - f_lo)
-        if fc < f:
-            f = fc
-    return f
+def _traction(ph, eta, fcap, v0, f_wheel, froll, fair, fgrav, fg, cosa, dt, crv):
+    """The traction force of a step that demands the wheel force f_wheel >= 0 (N), with
+    (Froll, Fair) at the demand's mean speed: (FT, Froll, Fair). FT is at most the force limits
+    and ηT·Pmax at the step's mean speed (see :func:`step`); a step where a limit binds goes to
+    :func:`_limited`."""
+    ft = min(f_wheel, fcap, adhesion_cap(ph, v0, fg, cosa))
+    pw = eta * ph.pmax
+    fres = froll + fair + fgrav
+    if ft < f_wheel or ft * (v0 + 0.5 * (ft - fres) * ph.inv_me * dt) > pw:
+        return _limited(ph, pw, ft, ft < f_wheel, v0, froll, fair, fgrav, fg, cosa, dt, crv)
+    return ft, froll, fair
 
 
 @njit(cache=True, inline="always")
-def traction_limits(stage_v, stage_eta, nstage, fmax, curve_v, curve_f, ncurve, v):
-    """(ηT, traction force limit apart from power in N) at speed v (m/s): the inputs of
-    :func:`step` that come from the stage and effort-curve tables."""
-    return (
-        transmission_eta(stage_v, stage_eta, nstage, v),
-        force_cap(fmax, curve_v, curve_f, ncurve, v),
-    )
+def _limited(ph, pw, ft, capped, v0, froll, fair, fgrav, fg, cosa, dt, crv):
+    """:func:`_traction` of a step where the force limit (``capped``: FT below the demand) or
+    the power pw = ηT·Pmax (W) binds. The step's mean speed is then lower than the demand's,
+    and the resistances are taken again at the mean speed of the limited step (exact scheme):
+    for a force limit the constant-force step (its acceleration from the resistances at v0:
+    the demand's mean speed may be far beyond reach, as in a full-traction run), for the power
+    limit the root of :func:`_power_speed` with them (one correction: the power is then exactly
+    pw against the resistances held over the step)."""
+    fres = froll + fair + fgrav
+    exact = not ph.euler
+    if capped and exact:
+        froll, fair = resistance(ph, v0, fg, cosa, crv)
+        a_lim = (ft - froll - fair - fgrav) * ph.inv_me
+        froll, fair = resistance(ph, mean_speed(v0, a_lim, dt), fg, cosa, crv)
+        fres = froll + fair + fgrav
+    v1 = v0 + (ft - fres) * ph.inv_me * dt
+    if ft * 0.5 * (v0 + v1) > pw:
+        # power-limited: ME·(v1² − v0²) = 2·ηT·P·dt − FR·(v0 + v1)·dt
+        v1p = _power_speed(ph.me, v0, pw, fres, dt)
+        if v1p >= 0.0 and exact:
+            froll, fair = resistance(ph, 0.5 * (v0 + v1p), fg, cosa, crv)
+            fres = froll + fair + fgrav
+            v1p = _power_speed(ph.me, v0, pw, fres, dt)
+        if v1p >= 0.0:
+            ft = min(ft, 2.0 * pw / (v0 + v1p))
+    return ft, froll, fair
+
+
+@njit(cache=True, inline="always")
+def _stand(ph, eta, v0, fg, cosa, fgrav, dt, crv):
+    """:func:`step` of a vehicle at rest (or below V_REST) that is not asked to accelerate:
+    rolling resistance is static friction, brakes hold the vehicle."""
+    if v0 <= 0.0:
+        return 0.0, 0.0, dt, 0.0, 0.0, 0.0, 0.0, 0.0, fgrav, eta, False
+    # a creep below V_REST stops in this step at constant deceleration and stands for the
+    # rest of it, its kinetic energy ½·me·v0² booked (by the resistances, and the brakes for
+    # what they do not take): without it the ledger lost ½·me·v0² (about 1e-15 J, but all
+    # of a trace of nm/s speeds; found by the property test of the electric kernel)
+    froll, fair = resistance(ph, v0, fg, cosa, crv)
+    fres = froll + fair + fgrav
+    need = ph.me * v0 / dt
+    if fres >= need:
+        ds = 0.5 * v0 * (ph.me * v0 / fres)
+        return 0.0, ds, dt, 0.0, 0.0, 0.0, froll, fair, fgrav, eta, False
+    return 0.0, 0.5 * v0 * dt, dt, 0.0, need - fres, 0.0, froll, fair, fgrav, eta, False
 
 
 @njit(cache=True, inline="always")
@@ -196,48 +259,41 @@ def step(ph, eta, fcap, v0, a_dem, coast, cosa, sina, dt, crv):
 
     Returns (v1 m/s, ds m, dt_used s, FT, FB, FEB, Froll, Fair, Fgrav N, ηT, stalled).
     """
+    vr = resistance_speed(ph, v0, a_dem, dt)
+    return step_at(ph, eta, fcap, v0, a_dem, vr, coast, cosa, sina, dt, crv)
+
+
+@njit(cache=True, inline="always")
+def step_at(ph, eta, fcap, v0, a_dem, vr, coast, cosa, sina, dt, crv):
+    """:func:`step` with the speed vr (m/s) of the demanded step's resistances given by the
+    caller: :func:`resistance_speed` of (v0, a_dem, dt). A cycle follower knows it before
+    a_dem, (v0 + v_trace)/2, and so keeps the division of a_dem = (v_trace − v0)/dt off the
+    path from one step's speed to the next."""
     mtot = ph.mtot
     me = ph.me
     fg = mtot * G
-    froll, fair = resistance(ph, v0, fg, cosa, crv)
     fgrav = fg * sina
+    if v0 <= V_REST and (coast or a_dem <= 0.0):
+        return _stand(ph, eta, v0, fg, cosa, fgrav, dt, crv)
+    if coast and not ph.euler:  # at the mean speed of coasting, predicted from that at v0
+        froll, fair = resistance(ph, v0, fg, cosa, crv)
+        a_c = -(froll + fair + fgrav) * ph.inv_me
+        froll, fair = resistance(ph, mean_speed(v0, a_c, dt), fg, cosa, crv)
+    else:  # at the mean speed of the demanded step
+        froll, fair = resistance(ph, vr, fg, cosa, crv)
     ft = 0.0
     fb = 0.0
     feb = 0.0
-    if v0 <= V_REST and (coast or a_dem <= 0.0):
-        # standing (a speed below V_REST is the rounding of a stop): rolling resistance is
-        # static friction, brakes hold the vehicle
-        if v0 <= 0.0:
-            return 0.0, 0.0, dt, 0.0, 0.0, 0.0, 0.0, 0.0, fgrav, eta, False
-        # a creep below V_REST stops in this step at constant deceleration and stands for the
-        # rest of it, its kinetic energy ½·me·v0² booked (by the resistances, and the brakes for
-        # what they do not take): without it the ledger lost ½·me·v0² (about 1e-15 J, but all
-        # of a trace of nm/s speeds; found by the property test of the electric kernel)
-        fres = froll + fair + fgrav
-        need = me * v0 / dt
-        if fres >= need:
-            ds = 0.5 * v0 * (me * v0 / fres)
-            return 0.0, ds, dt, 0.0, 0.0, 0.0, froll, fair, fgrav, eta, False
-        return 0.0, 0.5 * v0 * dt, dt, 0.0, need - fres, 0.0, froll, fair, fgrav, eta, False
     if not coast:
         fres = froll + fair + fgrav
         f_wheel = me * a_dem + fres
         if f_wheel >= 0.0:
-            ft = min(f_wheel, fcap, adhesion_cap(ph, v0, fg, cosa))
-            pw = eta * ph.pmax
-            v1 = v0 + (ft - fres) * ph.inv_me * dt
-            if ft * 0.5 * (v0 + v1) > pw:
-                # power-limited: ME·(v1² − v0²) = 2·ηT·P·dt − FR·(v0 + v1)·dt
-                b = fres * dt
-                c = me * v0 * v0 + 2.0 * pw * dt - b * v0
-                disc = b * b + 4.0 * me * c
-                if disc > 0.0:
-                    v1p = (-b + math.sqrt(disc)) / (2.0 * me)
-                    if v0 + v1p > 0.0:
-                        ft = min(ft, 2.0 * pw / (v0 + v1p))
+            ft, froll, fair = _traction(ph, eta, fcap, v0, f_wheel, froll, fair, fgrav, fg,
+                                        cosa, dt, crv)  # fmt: skip
             if v0 <= 0.0 and ft <= froll + fair + fgrav:
                 # cannot start: the grade, rolling resistance and a head wind's drag exceed the
-                # traction limit (fair is 0 at rest without wind)
+                # traction limit (the limited step's mean speed is then 0: fair is 0 at rest
+                # without wind)
                 return 0.0, 0.0, dt, 0.0, 0.0, 0.0, 0.0, 0.0, fgrav, eta, True
         else:
             # the brakes guarantee the emergency deceleration aE on any grade
@@ -264,86 +320,6 @@ def step(ph, eta, fcap, v0, a_dem, coast, cosa, sina, dt, crv):
     else:
         ds = 0.5 * (v0 + v1) * dtu
     return v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, False
-
-
-@njit(cache=True, inline="always")
-def _pos_at(tau, v0, v1, dtu, ds, euler):
-    """Distance covered tau seconds into a step (constant acceleration up to dtu, then rest)."""
-    if tau >= dtu:
-        return ds
-    if euler:
-        return v0 * tau
-    return v0 * tau + 0.5 * (v1 - v0) / dtu * tau * tau
-
-
-# _sine_range walks the segments the same way (duplicate check): see the comment there.
-@njit(cache=True)
-def elevation_gain(by_time, x0, knots, sines, ig, length, ring, v0, v1, dtu, ds, euler):
-    """Elevation gained over one step, m: ∫ sin α ds over the distance covered.
-
-    ``by_time`` False (routes): segment j of constant sin α starts at position ``knots[j]`` (m);
-    the step covers [x0, x0 + ds] and starts in segment ``ig``; the last segment ends at
-    ``length`` on a ring (then the line repeats) and extends for ever otherwise.
-    ``by_time`` True (drive cycles): segment j starts at time ``knots[j]`` (s); the step starts
-    at time x0 and the distance covered by time x0 + τ is that of constant acceleration from
-    v0 to v1 over dtu (mean-speed scheme; ``euler``: speed v0), at rest afterwards.
-    """
-    n = knots.shape[0]
-    j = ig
-    off = 0.0
-    a = x0
-    d_a = 0.0
-    dh = 0.0
-    while True:
-        if j + 1 < n:
-            end = knots[j + 1] + off
-        elif ring:
-            end = length + off
-        else:
-            end = np.inf
-        if by_time:
-            d_end = _pos_at(end - x0, v0, v1, dtu, ds, euler)
-        else:
-            d_end = end - x0
-        if d_end >= ds:
-            dh += sines[j] * (ds - d_a)
-            return dh
-        dh += sines[j] * (d_end - d_a)
-        d_a = d_end
-        a = end
-        j += 1
-        if j >= n:
-            j = 0
-            off += length
-        if by_time and a > x0 + dtu:
-            return dh
-
-
-# Walks the grade segments like elevation_gain, collecting the range of sin α instead of the
-# elevation: two small compiled loops rather than one with a mode flag in the inner loop.
-@njit(cache=True)
-def _sine_range(x_end, knots, sines, ig, length, ring):
-    """Smallest and largest sin α of the segments from ``ig`` up to position (or time) x_end."""
-    n = knots.shape[0]
-    lo = sines[ig]
-    hi = lo
-    j = ig
-    off = 0.0
-    while True:
-        if j + 1 < n:
-            end = knots[j + 1] + off
-        elif ring:
-            end = length + off
-        else:
-            return lo, hi
-        if end >= x_end:
-            return lo, hi
-        j += 1
-        if j >= n:
-            j = 0
-            off += length
-        lo = min(lo, sines[j])
-        hi = max(hi, sines[j])
 
 
 @njit(cache=True)
