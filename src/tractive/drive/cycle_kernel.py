@@ -163,14 +163,30 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
             ph_s, fcap = electric_limits(e, ph, voc, soc, v, a_cmd, vr, cosa, sina, h, eta0, fcap,
                                          0.0, pgen)  # fmt: skip
         v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, _stalled = step_at(
-            ph_s, eta0, fcap, v, a_cmd, vr, False, cosa, sina, h, 0.0
+            ph_s, eta0, fcap, v, a_cmd, vr, True, False, cosa, sina, h, 0.0
         )
         crossing = graded_trace and ig + 1 < n and st[ig + 1] < t1
         dh = 0.0
         if crossing:
             # the step crosses a sample with another grade: effective gravity Mtot·g·Δh/ds
             v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, _stalled, dh = graded(
-                ph_s, eta0, fcap, v, a_cmd, False, cosa, h, True, t, st, ssin, ig, 0.0, False, 0.0
+                ph_s,
+                eta0,
+                fcap,
+                v,
+                a_cmd,
+                False,
+                cosa,
+                h,
+                True,
+                t,
+                st,
+                ssin,
+                ig,
+                0.0,
+                False,
+                0.0,
+                True,
             )
         # a step of the trace lasts h: stopped inside it (step's dtu < h), the vehicle stays at
         # rest for the rest of it; h itself, not max(dtu, h), so that every division by the

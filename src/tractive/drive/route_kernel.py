@@ -207,7 +207,7 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
             # the step crosses a grade change: hold the effective gravity force Mtot·g·Δh/ds
             v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, stalled, dh = graded(
                 ph_s, eta_v, fcap, v, a_cmd, coast, cosa, dt, False, s, knots, gsin, ig, 0.0, False,
-                crv)  # fmt: skip
+                crv, True)  # fmt: skip
         if stalled:
             status = STATUS_STALLED
             stallpos = s

@@ -57,7 +57,7 @@ njit, prange = jit_for(__name__)
 # The kernels call their helpers by plain global names, bound here from the modules imported
 # above (compiled, or the uncompiled sources of the test reference): deliberately one line a
 # name, not a loop over globals(), so that readers, ruff and mypy see where each comes from.
-step = _step.step
+start_step = _step.start_step
 graded = _step.graded
 phys_of = _step.phys_of
 traction_limits = _step.traction_limits
@@ -164,7 +164,7 @@ def _update_one(
         _, gi = _lookup(grade_pos, grade_pos, s_loc)
     ph = phys_of(veh, drivers[0])
     eta0, fcap = traction_limits(sv[c], se[c], ns_c, veh["fmax"], cv[c], cf[c], nc_c, v)
-    v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, _stalled = step(
+    v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, _stalled = start_step(
         ph, eta0, fcap, v, a_cmd, False, grade_cos[gi], grade_sin[gi], dt, 0.0
     )
     ng = grade_pos.shape[0]
@@ -172,7 +172,7 @@ def _update_one(
         # the step crosses a grade change: effective gravity Mtot·g·Δh/ds (WP = Mtot·g·Δh)
         v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, _stalled, _dh = graded(
             ph, eta0, fcap, v, a_cmd, False, grade_cos[gi], dt, False, s_loc, grade_pos,
-            grade_sin, gi, length, ring, 0.0,
+            grade_sin, gi, length, ring, 0.0, False,
         )  # fmt: skip
     _book(ledger, i, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta)
     XN[X_X, i] = x + ds
@@ -215,7 +215,7 @@ def _update_simple(
         )
     a_cmd = _command(vt, v, dt, veh["acc"], lower, a_cap, law["ae"])
     eta, fcap = traction_limits(sv[c], se[c], ns_c, veh["fmax"], cv[c], cf[c], nc_c, v)
-    v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, _stalled = step(
+    v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, _stalled = start_step(
         phys_of(veh, drivers[0]), eta, fcap, v, a_cmd, False, cosa, sina, dt, 0.0
     )
     _book(ledger, i, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta)

@@ -108,9 +108,8 @@ def driver_step(
     light) or the service deceleration (comfort, limits); when not even a standstill at the
     end of the step keeps the gap (or the light), the vehicle stops in the distance that is
     left.
-    Motion (constant forces over the step, position from the mean speed): rolling and air
-    resistance at the step's mean speed under the demand (under the force limit when it
-    binds), grade resistance; traction up to the force limit (and effort curve)
+    Motion (constant forces over the step, position from the mean speed): rolling, air and
+    grade resistance at the start speed; traction up to the force limit (and effort curve)
     and up to ηT·Pmax at the step's mean speed; brakes up to ME·aE plus the resistances, a
     share of them electric (at most Pmax/v and the force limit); a vehicle that would reverse
     stops inside the step.
@@ -130,12 +129,12 @@ def driver_step(
     a_cmd = _decide(x, v, p, dt, route, t, lights, ring, s_loc)
     f = _forces(v, classes, cls, grade, p)
     motion = functools.partial(_motion, v, a_cmd, dt, p, f)
-    v1, ds, ft, fb, feb, still, froll, fair = motion(f.fgrav)
+    v1, ds, ft, fb, feb, still = motion(f.fgrav)
     fgrav = _graded_gravity(motion, f.fgrav, s_loc, ds, gi, route, ring, p)
     if fgrav is not f.fgrav:
-        v1, ds, ft, fb, feb, still, froll, fair = motion(fgrav)
+        v1, ds, ft, fb, feb, still = motion(fgrav)
     zero = np.zeros(x.size)
-    ft, fb, feb, froll, fair = (np.where(still, zero, g) for g in (ft, fb, feb, froll, fair))
+    ft, fb, feb, froll, fair = (np.where(still, zero, g) for g in (ft, fb, feb, f.froll, f.fair))
     return {
         "x": x + ds,
         "v": v1,
@@ -280,11 +279,11 @@ def _heed_light(
 
 @dataclass
 class _Forces:
-    """Per vehicle at the start speed: grade resistance (N), transmission efficiency, traction
-    force limit (N, with the effort curve) and motor power (W); ``resist(speed)`` gives
-    (rolling, air) resistance (N) of each vehicle at the given speeds."""
+    """Per vehicle at the start speed: rolling, air and grade resistance (N), transmission
+    efficiency, traction force limit (N, with the effort curve) and motor power (W)."""
 
-    resist: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
+    froll: np.ndarray
+    fair: np.ndarray
     fgrav: np.ndarray
     eta: np.ndarray
     fcap: np.ndarray
@@ -300,18 +299,11 @@ def _forces(
 ) -> _Forces:
     """The forces at the start speed (core force model, seed §2.2)."""
     n = v.size
-
-    def resist(speed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        froll, fair = np.zeros(n), np.zeros(n)
-        for k, c in enumerate(classes):
-            m = cls == k
-            froll[m], fair[m] = F.resistance_parts(c.vehicle, speed[m], grade[m])
-        return froll, fair
-
-    f = _Forces(resist, np.zeros(n), np.ones(n), p["fmax"].copy(), np.zeros(n))
+    f = _Forces(np.zeros(n), np.zeros(n), np.zeros(n), np.ones(n), p["fmax"].copy(), np.zeros(n))
     for k, c in enumerate(classes):
         m = cls == k
         veh = c.vehicle
+        f.froll[m], f.fair[m] = F.resistance_parts(veh, v[m], grade[m])
         f.fgrav[m] = F.gravity_force(veh.total_mass, grade[m])
         f.eta[m] = F.transmission_efficiency(veh, v[m])
         cv, cf = veh.curve_arrays()
@@ -333,45 +325,20 @@ def _motion(
     fgrav: np.ndarray,
 ) -> tuple[np.ndarray, ...]:
     """The step with gravity force ``fgrav`` held over it (constant forces, position from the
-    mean speed): (v1, ds, FT, FB, FEB, still, Froll, Fair)."""
+    mean speed): (v1, ds, FT, FB, FEB, still)."""
     me = p["me"]
-    eta, fcap, pmax = f.eta, f.fcap, f.pmax
-    standing = (v <= 0) & (a_cmd <= 0)
-
-    def mean_speed(acc: np.ndarray) -> np.ndarray:  # the step's, stopping inside it: v0/2
-        v1 = v + acc * dt
-        return np.where(standing, v, np.where(v1 >= 0, 0.5 * (v + v1), 0.5 * v))
-
-    froll, fair = f.resist(mean_speed(a_cmd))
+    froll, fair, eta, fcap, pmax = f.froll, f.fair, f.eta, f.fcap, f.pmax
     fres = froll + fair + fgrav
     f_wheel = me * a_cmd + fres
-    # traction: the force limit (the resistances then at the limited step's mean speed), then
-    # ηT·Pmax at the mean speed of the step
+    # traction: the force limit, then ηT·Pmax at the mean speed of the step
     ft = np.where(f_wheel >= 0, np.minimum(f_wheel, fcap), 0.0)
-    capped = (f_wheel >= 0) & (ft < f_wheel)
-    if capped.any():  # the limited step's acceleration from the resistances at v0
-        froll_0, fair_0 = f.resist(v)
-        froll_c, fair_c = f.resist(mean_speed((ft - froll_0 - fair_0 - fgrav) / me))
-        froll, fair = np.where(capped, froll_c, froll), np.where(capped, fair_c, fair)
-        fres = froll + fair + fgrav
     pw = eta * pmax
     v1_force = v + (ft - fres) / me * dt
-
-    def power_speed(fres: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        # ME·(v₁² − v₀²) = 2·ηT·P·dt − FR·(v₀ + v₁)·dt: (v₁, whether a root with v₀ + v₁ > 0)
-        bq = fres * dt
-        disc = bq * bq + 4 * me * (me * v * v + 2 * pw * dt - bq * v)
-        v1_p = (-bq + np.sqrt(np.maximum(disc, 0.0))) / (2 * me)
-        return v1_p, (disc > 0) & (v + v1_p > 0)
-
-    v1_power, root = power_speed(fres)
-    over = (f_wheel >= 0) & (ft * 0.5 * (v + v1_force) > pw) & root
-    if over.any():  # the resistances at the power-limited step's mean speed, the root again
-        froll_p, fair_p = f.resist(np.where(over, 0.5 * (v + v1_power), v))
-        froll, fair = np.where(over, froll_p, froll), np.where(over, fair_p, fair)
-        fres = froll + fair + fgrav
-        v1_power, root = power_speed(fres)
-        over &= root
+    # ME·(v₁² − v₀²) = 2·ηT·P·dt − FR·(v₀ + v₁)·dt
+    bq = fres * dt
+    disc = bq * bq + 4 * me * (me * v * v + 2 * pw * dt - bq * v)
+    v1_power = (-bq + np.sqrt(np.maximum(disc, 0.0))) / (2 * me)
+    over = (ft * 0.5 * (v + v1_force) > pw) & (disc > 0) & (v + v1_power > 0)
     with np.errstate(invalid="ignore", divide="ignore"):
         ft = np.where(over, np.minimum(ft, 2 * pw / (v + v1_power)), ft)
     # brakes: at most ME·aE plus what the resistances do not already brake
@@ -383,6 +350,7 @@ def _motion(
     feb = np.where(p["share"] > 0, np.minimum(p["share"] * fbrake, ecap), 0.0)
     fb = fbrake - feb
     # standing vehicles stay (brakes hold them); a vehicle that cannot start does not move
+    standing = (v <= 0) & (a_cmd <= 0)
     stalled = (v <= 0) & (f_wheel >= 0) & (ft <= froll + fgrav)
     still = standing | stalled
     acc = (ft - fb - feb - froll - fair - fgrav) / me
@@ -391,7 +359,7 @@ def _motion(
         dtu = np.where(v1 < 0, -v / acc, dt)
     v1 = np.maximum(v1, 0.0)
     ds = np.where(still, 0.0, 0.5 * (v + v1) * dtu)
-    return np.where(still, 0.0, v1), ds, ft, fb, feb, still, froll, fair
+    return np.where(still, 0.0, v1), ds, ft, fb, feb, still
 
 
 def _graded_gravity(

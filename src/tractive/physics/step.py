@@ -20,8 +20,8 @@ predicted from the resistances at v0. The resistances then do the same work over
 ``FR(v̄)·v̄·dt``, the rule of FASTSim and ADVISOR (drag power ½·ρ·cx·S·v̄³ at the step's mean
 speed v̄), and a cycle's road-load energies at dt = 1 s agree with its own dt → 0 limit to
 about 0.01 % (at the start speed: 0.2 % low in traction on UDDS). The Euler scheme keeps the
-seed's forces at v0. Whatever the speed taken, the forces are constant over the step, so the
-energy balance above stays exact.
+seed's forces at v0, and so does :func:`start_step`, the microsimulation's step. Whatever the
+speed taken, the forces are constant over the step, so the energy balance above stays exact.
 
 Traction is limited by the force limit at low speed (adhesion, tabulated effort curve) and by
 power: when the power limit binds, the traction force over the step is the constant force whose
@@ -186,7 +186,7 @@ def _power_speed(me, v0, pw, fres, dt):
 
 
 @njit(cache=True, inline="always")
-def _traction(ph, eta, fcap, v0, f_wheel, froll, fair, fgrav, fg, cosa, dt, crv):
+def _traction(ph, eta, fcap, v0, f_wheel, froll, fair, fgrav, fg, cosa, dt, crv, mid):
     """The traction force of a step that demands the wheel force f_wheel >= 0 (N), with
     (Froll, Fair) at the demand's mean speed: (FT, Froll, Fair). FT is at most the force limits
     and ηT·Pmax at the step's mean speed (see :func:`step`); a step where a limit binds goes to
@@ -195,21 +195,22 @@ def _traction(ph, eta, fcap, v0, f_wheel, froll, fair, fgrav, fg, cosa, dt, crv)
     pw = eta * ph.pmax
     fres = froll + fair + fgrav
     if ft < f_wheel or ft * (v0 + 0.5 * (ft - fres) * ph.inv_me * dt) > pw:
-        return _limited(ph, pw, ft, ft < f_wheel, v0, froll, fair, fgrav, fg, cosa, dt, crv)
+        return _limited(ph, pw, ft, ft < f_wheel, v0, froll, fair, fgrav, fg, cosa, dt, crv, mid)
     return ft, froll, fair
 
 
 @njit(cache=True, inline="always")
-def _limited(ph, pw, ft, capped, v0, froll, fair, fgrav, fg, cosa, dt, crv):
+def _limited(ph, pw, ft, capped, v0, froll, fair, fgrav, fg, cosa, dt, crv, mid):
     """:func:`_traction` of a step where the force limit (``capped``: FT below the demand) or
     the power pw = ηT·Pmax (W) binds. The step's mean speed is then lower than the demand's,
     and the resistances are taken again at the mean speed of the limited step (exact scheme):
     for a force limit the constant-force step (its acceleration from the resistances at v0:
     the demand's mean speed may be far beyond reach, as in a full-traction run), for the power
     limit the root of :func:`_power_speed` with them (one correction: the power is then exactly
-    pw against the resistances held over the step)."""
+    pw against the resistances held over the step). ``mid`` False (:func:`start_step`): no
+    correction, the resistances stay at the start speed."""
     fres = froll + fair + fgrav
-    exact = not ph.euler
+    exact = mid and not ph.euler
     if capped and exact:
         froll, fair = resistance(ph, v0, fg, cosa, crv)
         a_lim = (ft - froll - fair - fgrav) * ph.inv_me
@@ -260,27 +261,47 @@ def step(ph, eta, fcap, v0, a_dem, coast, cosa, sina, dt, crv):
     Returns (v1 m/s, ds m, dt_used s, FT, FB, FEB, Froll, Fair, Fgrav N, ηT, stalled).
     """
     vr = resistance_speed(ph, v0, a_dem, dt)
-    return step_at(ph, eta, fcap, v0, a_dem, vr, coast, cosa, sina, dt, crv)
+    if coast and not ph.euler:  # the mean speed of coasting, predicted from the forces at v0
+        fg = ph.mtot * G
+        froll, fair = resistance(ph, v0, fg, cosa, crv)
+        vr = mean_speed(v0, -(froll + fair + fg * sina) * ph.inv_me, dt)
+    return step_at(ph, eta, fcap, v0, a_dem, vr, True, coast, cosa, sina, dt, crv)
 
 
 @njit(cache=True, inline="always")
-def step_at(ph, eta, fcap, v0, a_dem, vr, coast, cosa, sina, dt, crv):
-    """:func:`step` with the speed vr (m/s) of the demanded step's resistances given by the
-    caller: :func:`resistance_speed` of (v0, a_dem, dt). A cycle follower knows it before
-    a_dem, (v0 + v_trace)/2, and so keeps the division of a_dem = (v_trace − v0)/dt off the
-    path from one step's speed to the next."""
+def start_step(ph, eta, fcap, v0, a_dem, coast, cosa, sina, dt, crv):
+    """:func:`step` with the resistances at the start speed v0 (first order in dt): the rule
+    of the microsimulation, whose vehicles are many and whose questions are flows. (Its
+    energies at dt = 1 s differ from the mean-speed rule's by about 0.1-0.2 % in traction; the
+    mean-speed rule made its update about 15 % slower: the resistances then wait for the
+    decision a_dem, and the limited steps' corrections take registers.)"""
+    return step_at(ph, eta, fcap, v0, a_dem, v0, False, coast, cosa, sina, dt, crv)
+
+
+@njit(cache=True, inline="always")
+def step_rule(mid, ph, eta, fcap, v0, a_dem, coast, cosa, sina, dt, crv):
+    """:func:`step` (``mid`` True: the resistances at the mean speed) or :func:`start_step`."""
+    if mid:
+        return step(ph, eta, fcap, v0, a_dem, coast, cosa, sina, dt, crv)
+    return start_step(ph, eta, fcap, v0, a_dem, coast, cosa, sina, dt, crv)
+
+
+@njit(cache=True, inline="always")
+def step_at(ph, eta, fcap, v0, a_dem, vr, mid, coast, cosa, sina, dt, crv):
+    """:func:`step` with the speed vr (m/s) of the step's resistances given by the caller (as
+    :func:`step` finds it: :func:`resistance_speed` of (v0, a_dem, dt), or coasting's). A cycle
+    follower knows it before a_dem, (v0 + v_trace)/2, and so keeps the division of
+    a_dem = (v_trace − v0)/dt off the path from one step's speed to the next. With ``mid``
+    (a constant of the call site) and the exact scheme, a step where a force or the power
+    limit binds takes its resistances again at the mean speed of the limited step
+    (:func:`_limited`); ``mid`` False (:func:`start_step`): at vr = v0 throughout."""
     mtot = ph.mtot
     me = ph.me
     fg = mtot * G
     fgrav = fg * sina
     if v0 <= V_REST and (coast or a_dem <= 0.0):
         return _stand(ph, eta, v0, fg, cosa, fgrav, dt, crv)
-    if coast and not ph.euler:  # at the mean speed of coasting, predicted from that at v0
-        froll, fair = resistance(ph, v0, fg, cosa, crv)
-        a_c = -(froll + fair + fgrav) * ph.inv_me
-        froll, fair = resistance(ph, mean_speed(v0, a_c, dt), fg, cosa, crv)
-    else:  # at the mean speed of the demanded step
-        froll, fair = resistance(ph, vr, fg, cosa, crv)
+    froll, fair = resistance(ph, vr, fg, cosa, crv)
     ft = 0.0
     fb = 0.0
     feb = 0.0
@@ -289,7 +310,7 @@ def step_at(ph, eta, fcap, v0, a_dem, vr, coast, cosa, sina, dt, crv):
         f_wheel = me * a_dem + fres
         if f_wheel >= 0.0:
             ft, froll, fair = _traction(ph, eta, fcap, v0, f_wheel, froll, fair, fgrav, fg,
-                                        cosa, dt, crv)  # fmt: skip
+                                        cosa, dt, crv, mid)  # fmt: skip
             if v0 <= 0.0 and ft <= froll + fair + fgrav:
                 # cannot start: the grade, rolling resistance and a head wind's drag exceed the
                 # traction limit (the limited step's mean speed is then 0: fair is 0 at rest
@@ -340,9 +361,10 @@ def graded(
     length,
     ring,
     crv,
+    mid,
 ):
     """:func:`step` for a step that crosses a grade change (sin α not constant over it);
-    ``eta`` and ``fcap`` at v0 as for :func:`step`.
+    ``eta`` and ``fcap`` at v0 as for :func:`step`; ``mid`` False: :func:`start_step`.
 
     The gravity force held over the step is the effective one, Fgrav = Mtot·g·Δh/ds, with Δh the
     elevation actually gained over the distance ds covered (:func:`elevation_gain`). ds depends
@@ -358,7 +380,7 @@ def graded(
     """
     euler = ph.euler
     sig = sines[ig]
-    r = step(ph, eta, fcap, v0, a_dem, coast, cosa, sig, dt, crv)
+    r = step_rule(mid, ph, eta, fcap, v0, a_dem, coast, cosa, sig, dt, crv)
     tol = 1e-15
     for _ in range(4):
         if r[1] <= 0.0:
@@ -370,12 +392,12 @@ def graded(
         if abs(phi - sig) <= tol:
             return r + (dh,)  # noqa: RUF005 (numba)
         sig = phi
-        r = step(ph, eta, fcap, v0, a_dem, coast, cosa, sig, dt, crv)
+        r = step_rule(mid, ph, eta, fcap, v0, a_dem, coast, cosa, sig, dt, crv)
     # bracket: the segments within reach at the smallest sin α (the farthest step)
     lo = sines[ig]
     hi = lo
     while True:
-        rl = step(ph, eta, fcap, v0, a_dem, coast, cosa, lo, dt, crv)
+        rl = step_rule(mid, ph, eta, fcap, v0, a_dem, coast, cosa, lo, dt, crv)
         x_end = x0 + (dt if by_time else rl[1])
         lo2, hi2 = _sine_range(x_end, knots, sines, ig, length, ring)
         hi = max(hi, hi2)
@@ -389,7 +411,7 @@ def graded(
     gb = 0.0
     for side in range(2):
         s_ = a if side == 0 else b
-        rr = step(ph, eta, fcap, v0, a_dem, coast, cosa, s_, dt, crv)
+        rr = step_rule(mid, ph, eta, fcap, v0, a_dem, coast, cosa, s_, dt, crv)
         if rr[1] <= 0.0:
             gg = 0.0
         else:
@@ -410,7 +432,7 @@ def graded(
             sig = b - gb * (b - a) / (gb - ga)
             if not (a <= sig <= b):
                 sig = 0.5 * (a + b)
-        r = step(ph, eta, fcap, v0, a_dem, coast, cosa, sig, dt, crv)
+        r = step_rule(mid, ph, eta, fcap, v0, a_dem, coast, cosa, sig, dt, crv)
         if r[1] <= 0.0:
             return r + (0.0,)  # noqa: RUF005 (numba)
         dh = elevation_gain(
