@@ -20,20 +20,28 @@ import numpy as np
 import pytest
 
 
-def assert_mean_speed_law(v, got, law, min_exact: float = 0.9) -> None:
+def assert_mean_speed_law(v, got, law, min_exact: float = 0.9, accel=None, dt=None) -> None:
     """The resistance recorded for each step (``got[k]``: the row at the step's end, N) against
-    ``law(speed)`` (N, increasing in speed), the speeds ``v`` of the rows: every moving step's
+    ``law(speed)`` (N, increasing in speed), the speeds ``v`` of the rows (tractive.physics.step:
+    the resistances at the step's mean speed). A cycle (``accel`` None): every moving step's
     force lies between the law at its start and end speeds, and in at least ``min_exact`` of
-    them (the steps that meet their demand) it is the law at the mean speed (v0 + v1)/2 to
-    1e-12 (tractive.physics.step: the resistances at the step's mean speed)."""
+    them (the steps that meet their demand) it is the law at (v0 + v1)/2 to 1e-12. A route
+    trip (``accel``: the rows' acceleration, ``dt`` the step): the route driver takes the mean
+    speed predicted from the previous step's acceleration, max(v0 + a_prev·dt/2, v0/2); in at
+    least ``min_exact`` of the moving steps the force is the law there to 1e-12."""
     v = np.asarray(v, dtype=float)
     v0, v1, g = v[:-1], v[1:], np.asarray(got, dtype=float)[1:]
     moving = (v0 > 0) | (v1 > 0)
-    lo, hi = law(np.minimum(v0, v1)), law(np.maximum(v0, v1))
-    tol = 1e-9 + 1e-12 * np.abs(hi)
-    inside = (g >= lo - tol) & (g <= hi + tol)
-    assert inside[moving].all(), np.flatnonzero(moving & ~inside)[:10]
-    exact = np.isclose(g, law(0.5 * (v0 + v1)), rtol=1e-12, atol=1e-9)
+    if accel is None:
+        lo, hi = law(np.minimum(v0, v1)), law(np.maximum(v0, v1))
+        tol = 1e-9 + 1e-12 * np.abs(hi)
+        inside = (g >= lo - tol) & (g <= hi + tol)
+        assert inside[moving].all(), np.flatnonzero(moving & ~inside)[:10]
+        speed = 0.5 * (v0 + v1)
+    else:
+        a_prev = np.asarray(accel, dtype=float)[:-1]
+        speed = np.maximum(v0 + 0.5 * a_prev * dt, 0.5 * v0)
+    exact = np.isclose(g, law(speed), rtol=1e-12, atol=1e-9)
     assert exact[moving].mean() >= min_exact, exact[moving].mean()
 
 

@@ -64,8 +64,9 @@ def test_kernel_books_the_davis_resistance():
     r = trip.to_pandas()
     v = r["speed_mps"].to_numpy()
     a, b, c = veh.road_load_coefficients
-    assert_mean_speed_law(v, r["rolling_resistance_n"], lambda u: a + b * u)
-    assert_mean_speed_law(v, r["air_drag_n"], lambda u: c * u * u)
+    acc = r["acceleration_mps2"]
+    assert_mean_speed_law(v, r["rolling_resistance_n"], lambda u: a + b * u, accel=acc, dt=0.5)
+    assert_mean_speed_law(v, r["air_drag_n"], lambda u: c * u * u, accel=acc, dt=0.5)
     heavy = veh.replace(cargo_mass=20000.0)
     tab = T.simulate_many([veh, heavy], T.Route.simple(3000.0, speed_limit=80 / 3.6), 0.5)
     one = T.simulate(heavy, T.Route.simple(3000.0, speed_limit=80 / 3.6), 0.5).summary()

@@ -169,11 +169,14 @@ def test_trip_with_abc_closes_the_ledger_and_books_terms() -> None:
     v = df["speed_mps"].to_numpy()
     cosa = 1.0 / math.sqrt(1.0 + 0.03**2)
     assert trip.ledger.friction_energy > 0
-    # the forces recorded per step: C·v² and A·cos α + B·v at the step's mean speed
+    # the forces recorded per step: C·v² and A·cos α + B·v at the step's mean speed (as the
+    # route driver predicts it from the previous step's acceleration)
     rows = trip.records
-    assert_mean_speed_law(rows[:, K.R_V], rows[:, K.R_FAIR], lambda u: veh.road_load_c * u * u)
+    v, acc = rows[:, K.R_V], rows[:, K.R_A]
+    air = lambda u: veh.road_load_c * u * u  # noqa: E731
+    assert_mean_speed_law(v, rows[:, K.R_FAIR], air, accel=acc, dt=0.1)
     law = lambda u: veh.road_load_a * cosa + veh.road_load_b * u  # noqa: E731
-    assert_mean_speed_law(rows[:, K.R_V], rows[:, K.R_FROLL], law)
+    assert_mean_speed_law(v, rows[:, K.R_FROLL], law, accel=acc, dt=0.1)
     assert v.max() <= 90 / 3.6 + 1e-9
     # the batch kernel gives the same trip
     row = T.simulate_many([veh], rt, 0.1).iloc[0]

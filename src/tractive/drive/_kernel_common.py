@@ -46,6 +46,7 @@ __all__ = [
     "inverter_part",
     "loss_of",
     "map_fuel",
+    "mean_speed",
     "motor_force_limit",
     "njit",
     "phys_of",
@@ -88,6 +89,7 @@ step_at = _S.step_at
 adhesion_cap = _S.adhesion_cap
 resistance = _S.resistance
 resistance_speed = _S.resistance_speed
+mean_speed = _S.mean_speed
 graded = _S.graded
 phys_of = _S.phys_of
 transmission_eta = _S.transmission_eta

@@ -39,7 +39,8 @@ book_engine = _C.book_engine
 write_row = _C.write_row
 step = _C.step
 resistance = _C.resistance
-resistance_speed = _C.resistance_speed
+mean_speed = _C.mean_speed
+step_at = _C.step_at
 graded = _C.graded
 phys_of = _C.phys_of
 transmission_eta = _C.transmission_eta
@@ -180,6 +181,10 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
             latch = 0
         latch_in = latch
         coasting_in = coasting
+        # the step's resistances at the mean speed predicted from the previous step's
+        # acceleration (the driver's jerk limit keeps it within jerk·dt²/2 of the step's own):
+        # known before the driver's decision, so off the path from one step's speed to the next
+        vr = v if ph.euler else mean_speed(v, a_prev, dt)
         target = braking_target(c, limits, il, s, v, vlim, s_stop, latch, lpos, a_prev,
                                  reach, dt)  # fmt: skip
         a_cmd, phase, coast, latch, lpos, vlim, best_kind = command(
@@ -193,13 +198,12 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
         voc = 0.0
         if e.on and not coast:
             voc, j_ocv = ocv(ocv_soc, ocv_v, nocv, soc, j_ocv)
-            vr = resistance_speed(ph, v, a_cmd, dt)
             ph_s, fcap = electric_limits(e, ph, voc, soc, v, a_cmd, vr, cosa, sina, dt, eta_v, fcap,
                                          crv, pgen)  # fmt: skip
         elif e.on:
             voc, j_ocv = ocv(ocv_soc, ocv_v, nocv, soc, j_ocv)
-        v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, stalled = step(
-            ph_s, eta_v, fcap, v, a_cmd, coast, cosa, sina, dt, crv
+        v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, stalled = step_at(
+            ph_s, eta_v, fcap, v, a_cmd, vr, True, coast, cosa, sina, dt, crv
         )
         crossing = ig + 1 < ng and s + ds > knots[ig + 1]
         dh = 0.0

@@ -20,7 +20,10 @@ predicted from the resistances at v0. The resistances then do the same work over
 ``FR(v̄)·v̄·dt``, the rule of FASTSim and ADVISOR (drag power ½·ρ·cx·S·v̄³ at the step's mean
 speed v̄), and a cycle's road-load energies at dt = 1 s agree with its own dt → 0 limit to
 about 0.01 % (at the start speed: 0.2 % low in traction on UDDS). The Euler scheme keeps the
-seed's forces at v0, and so does :func:`start_step`, the microsimulation's step. Whatever the
+seed's forces at v0, and so does :func:`start_step`, the microsimulation's step. The trip
+kernels give the speed to :func:`step_at` before the step's decision: the cycle follower the
+trace's mean speed, the route driver the mean speed predicted from its previous step's
+acceleration. Whatever the
 speed taken, the forces are constant over the step, so the energy balance above stays exact.
 
 Traction is limited by the force limit at low speed (adhesion, tabulated effort curve) and by
