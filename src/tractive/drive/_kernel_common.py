@@ -88,7 +88,6 @@ step = _S.step
 step_at = _S.step_at
 adhesion_cap = _S.adhesion_cap
 resistance = _S.resistance
-resistance_speed = _S.resistance_speed
 mean_speed = _S.mean_speed
 graded = _S.graded
 phys_of = _S.phys_of

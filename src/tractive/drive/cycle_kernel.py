@@ -35,7 +35,6 @@ njit = _C.njit
 prange = _C.prange
 book = _C.book
 write_row = _C.write_row
-step = _C.step
 step_at = _C.step_at
 graded = _C.graded
 phys_of = _C.phys_of

@@ -37,7 +37,6 @@ prange = _C.prange
 book = _C.book
 book_engine = _C.book_engine
 write_row = _C.write_row
-step = _C.step
 resistance = _C.resistance
 mean_speed = _C.mean_speed
 step_at = _C.step_at
