@@ -169,24 +169,8 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
         if crossing:
             # the step crosses a sample with another grade: effective gravity Mtot·g·Δh/ds
             v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, _stalled, dh = graded(
-                ph_s,
-                eta0,
-                fcap,
-                v,
-                a_cmd,
-                False,
-                cosa,
-                h,
-                True,
-                t,
-                st,
-                ssin,
-                ig,
-                0.0,
-                False,
-                0.0,
-                True,
-            )
+                ph_s, eta0, fcap, v, a_cmd, False, cosa, h, True, t, st, ssin, ig, 0.0, False, 0.0,
+                True)  # fmt: skip
         # a step of the trace lasts h: stopped inside it (step's dtu < h), the vehicle stays at
         # rest for the rest of it; h itself, not max(dtu, h), so that every division by the
         # step's length in the bookings shares one reciprocal (a step's own dtu is at most h,
