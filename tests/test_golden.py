@@ -57,7 +57,17 @@ def test_outputs_agree_with_the_frozen_ones(name, outputs) -> None:
         gone = merged["value_new"].isna() & merged["value_old"].notna()
         assert not gone.any(), f"{name}: keys gone: {merged['key'][gone].tolist()}"
         # summary values have many units and sizes: each to 1e-9 of itself (1e-9 absolute at 0)
-        _close(merged["value_new"], merged["value_old"], name, atol=1e-9)
+        residual = merged["key"].str.contains("residual")
+        rest = merged[~residual]
+        _close(rest["value_new"], rest["value_old"], name, atol=1e-9)
+        # a balance residual is zero up to rounding (a compiler flag that reorders an addition
+        # changes it): as in the tables, absolute 1e-9 of the largest value it is a residual
+        # of, the summary's largest energy in J (kWh x 3.6e6), or 1e-9 when relative
+        energy = merged["key"].str.endswith("_kwh") & ~residual
+        scale = 3.6e6 * float(np.nanmax(np.abs(rest["value_old"][energy]), initial=1.0))
+        for unit, atol in (("_j", 1e-9 * scale), ("residual", 1e-9)):
+            rows = merged[residual & merged["key"].str.endswith(unit)]
+            _close(rows["value_new"], rows["value_old"], f"{name} ({unit})", atol=atol)
         return
     assert len(new) == len(old), f"{name}: {len(new)} rows, frozen {len(old)}"
     for col in old.columns:

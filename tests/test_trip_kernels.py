@@ -132,8 +132,10 @@ def _cruise_route() -> T.Route:
 def test_repeated_cruise_steps_are_the_full_steps(vehicle: str, coast: float) -> None:
     """A recorded steady cruise repeats its step (``route_kernel.REPEAT_CRUISE``) until a rule
     that depends on the position could act. Reference: the uncompiled kernel with every step
-    computed in full (REPEAT_CRUISE False). Every row, the final state, the ledger and the phase
-    totals are the same bit for bit (the fuel of an engine too; with coasting)."""
+    computed in full (REPEAT_CRUISE False). With the same arithmetic (the uncompiled kernel
+    with the repetition) every row, the final state, the ledger and the phase totals are the
+    same bit for bit (the fuel of an engine too; with coasting); the compiled kernel, whose
+    fastmath flags may reorder a rounding, agrees with it to 1e-9."""
     ref = reference.load()
     ref_kernel = sys.modules["tractive.drive.route_kernel_reference"]
     vr = R.pack_vehicle(T.preset(vehicle))
@@ -150,14 +152,17 @@ def test_repeated_cruise_steps_are_the_full_steps(vehicle: str, coast: float) ->
                 R.as_floats(acc, R.NACC)]  # fmt: skip
 
     compiled = run(K)
-    saved = ref_kernel.REPEAT_CRUISE
+    assert ref_kernel.REPEAT_CRUISE
+    repeated = run(ref)
     ref_kernel.REPEAT_CRUISE = False
     try:
         full = run(ref)
     finally:
-        ref_kernel.REPEAT_CRUISE = saved
-    rows = compiled[0]
+        ref_kernel.REPEAT_CRUISE = True
+    rows = repeated[0]
     steady = (rows[1:, K.R_PHASE] == PH_CRUISE) & (rows[1:, K.R_V] == rows[:-1, K.R_V])
     assert steady.sum() > 1000  # the repetition had work to do
-    for got, want in zip(compiled, full, strict=True):
+    for got, want in zip(repeated, full, strict=True):
         np.testing.assert_array_equal(got, want)
+    for got, want in zip(compiled, full, strict=True):
+        np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-9)

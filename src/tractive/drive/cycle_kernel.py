@@ -70,8 +70,12 @@ def _phase_of(v, v1, ft, fb, feb):
 # one reciprocal) and a*b + c as one fused multiply-add; each changes a result by a rounding
 # (ulps, far inside the 1e-9 of the golden and reference tests), none changes NaN, inf or
 # signed-zero semantics. Divisions are most of a step's latency: UDDS 5-13 % faster (car
-# 80 -> 70 µs, series hybrid 155 -> 140 µs, kernel alone, same run).
-@njit(cache=True, fastmath={"arcp", "contract"})
+# 80 -> 70 µs, series hybrid 155 -> 140 µs, kernel alone, same run). error_model "numpy": a
+# float division is not preceded by a test of its divisor for zero (numba's default raises
+# ZeroDivisionError); every division of the kernels is guarded or has a validated divisor, so
+# none takes that path (hybrids 3-5 % faster on UDDS, same run). The route driver's kernel
+# takes the same flags.
+@njit(cache=True, fastmath={"arcp", "contract"}, error_model="numpy")
 def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, traj, record,
               max_steps):  # fmt: skip
     """Follow a prescribed speed trace v(t) (drive-cycle mode) for up to ``max_steps`` steps.
