@@ -84,6 +84,21 @@ BAD = [
     ("/capacity/rail", {"line_speed": "-80 km/h"}, "line_speed", "km/h"),
     ("/capacity/rail", {"signalling": "magic"}, "signalling", ""),
     ("/capacity/rail", {"train_capacity": -5}, "train_capacity", "[0, 100,000]"),
+    # an option of the other signalling (was ignored: HTTP 200 with the default's answer)
+    ("/capacity/rail", {"system_delay": "5 s"}, "system_delay", "fixed-block signalling"),
+    ("/capacity/rail", {"safety_margin": "0 m"}, "safety_margin", "fixed-block signalling"),
+    (
+        "/capacity/rail",
+        {"signalling": "moving-block", "aspects": 4},
+        "aspects",
+        "moving-block signalling",
+    ),
+    (
+        "/capacity/rail",
+        {"signalling": "moving-block", "sighting_margin": "100 m"},
+        "sighting_margin",
+        "moving-block signalling",
+    ),
     ("/capacity/signal", {"lanes": 0}, "lanes", "[1, 20]"),
     # a bool is not a count (was read as 1 lane, 0 passengers: HTTP 200)
     ("/capacity/signal", {"lanes": True}, "lanes", "whole number"),

@@ -28,7 +28,6 @@ from tractive.cli.common import (
     rows_table,
     sub_app,
 )
-from tractive.errors import ParameterError
 from tractive.traffic.signalling import default_text
 
 capacity_app = sub_app(
@@ -249,17 +248,13 @@ def rail_cmd(
 def _one_signalling(signalling: str, **given: Any) -> None:
     """Refuse an option of the other signalling (it would be ignored without a word):
     ``--aspects`` and ``--sighting-margin`` are fixed block's, ``--system-delay`` and
-    ``--margin`` moving block's (:func:`tractive.traffic.rail.rail_line_capacity`)."""
-    other = {
-        "fixed-block": ("system_delay", "margin"),
-        "moving-block": ("aspects", "sighting_margin"),
-    }
-    for name in other.get(signalling, ()):
-        if given[name] is not None:
-            option = "--" + name.replace("_", "-")
-            raise ParameterError(
-                name, f"{option} does not apply to {signalling} signalling; leave it out"
-            )
+    ``--margin`` moving block's (:func:`tractive.traffic.rail.check_signalling_fields`)."""
+    from tractive.traffic.rail import check_signalling_fields
+
+    options = {"aspects": "--aspects", "sighting_margin": "--sighting-margin",
+               "system_delay": "--system-delay", "safety_margin": "--margin"}  # fmt: skip
+    given = {"safety_margin" if k == "margin" else k: v for k, v in given.items()}
+    check_signalling_fields(signalling, {k for k, v in given.items() if v is not None}, options)
 
 
 @capacity_app.command("signal", short_help="Signalised approach capacity c = N·s·g/C (HCM).")

@@ -247,6 +247,29 @@ def rail_line_capacity(
     )
 
 
+SIGNALLING_FIELDS: dict[str, tuple[str, ...]] = {
+    "fixed-block": ("aspects", "sighting_margin"),
+    "moving-block": ("system_delay", "safety_margin"),
+}
+"""The options of :func:`rail_line_capacity` that only one signalling uses (the other ignores
+them)."""
+
+
+def check_signalling_fields(signalling: str, given: Any, names: Any = None) -> None:
+    """Refuse an option given for the other signalling, which would be ignored without a word:
+    ``given`` the names of the options given (``names`` maps a name to how the caller spells
+    it, e.g. ``--margin``). Raises :class:`~tractive.errors.ParameterError`."""
+    for other, fields in SIGNALLING_FIELDS.items():
+        if other == signalling:
+            continue
+        for name in fields:
+            if name in given:
+                spelt = (names or {}).get(name, name)
+                raise ParameterError(
+                    name, f"{spelt} does not apply to {signalling} signalling; leave it out"
+                )
+
+
 RAIL_DEFAULTS = {
     name: p.default
     for name, p in inspect.signature(rail_line_capacity).parameters.items()

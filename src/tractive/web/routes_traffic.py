@@ -10,6 +10,7 @@ from fastapi import APIRouter, Query
 from fastapi.responses import Response
 
 from tractive.traffic import report as T
+from tractive.traffic.rail import check_signalling_fields
 from tractive.web import curves as C
 from tractive.web import limits as L
 from tractive.web.inputs import Inputs, check_count, check_work
@@ -78,6 +79,7 @@ def rail(body: RailIn, curve: Curve = 0) -> Response:
     """Fixed block (Fig. 2.20) or moving block, station headway, optimum line speed (§2.5.5);
     ``curve``: the capacity over line speed."""
     with Inputs() as u:
+        check_signalling_fields(body.signalling, body.model_fields_set)
         f = u.fields(body)
         aspects = check_count(body.aspects, "aspects", 3, 10)
         pax = check_count(body.train_capacity, "train_capacity", 0, 100_000)

@@ -103,6 +103,12 @@ const PANELS = [
       ["train_capacity", "passengers per train", "", 0, 3000, 50, null],
     ],
     selects: [["signalling", "signalling", ["fixed-block", "moving-block"]]],
+    // the sliders of the other signalling are not sent: the API refuses them (they would be
+    // ignored without a word)
+    body(v) {
+      const other = v.signalling === "fixed-block" ? ["system_delay", "safety_margin"] : ["aspects", "sighting_margin"];
+      return Object.fromEntries(Object.entries(v).filter(([k]) => !other.includes(k)));
+    },
     numbers: [["capacity_trains_per_h", "capacity", "trains/h"], ["headway_s", "headway", "s"], ["limited_by", "limited by", ""],
       ["capacity_pax_per_h", "capacity", "pax/h"], ["optimum_line_speed_kmh", "fixed-block optimum speed", "km/h"]],
     draw(r) {
