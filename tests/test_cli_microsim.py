@@ -186,12 +186,17 @@ def test_a_demand_key_its_kind_does_not_use_is_refused(kw, field, text):
         (lambda: ms.VehicleClass("c", "car", automatic_brake=True), "automatic_brake",
          "fixed-block"),
         (lambda: _ring(initial_gap=10.0), "demand.initial_gap", "ring"),
+        (lambda: ms.VehicleClass("c", "car", sighting_margin=50.0), "sighting_margin",
+         "fixed-block only"),
+        (lambda: _platoon(aspects=4), "aspects", "law = fixed-block only"),
+        (lambda: _platoon(block_length=400.0), "block_length", "law = fixed-block only"),
     ],
 )  # fmt: skip
 def test_class_and_ring_keys_without_effect_are_refused(make, field, text):
     """Found by the fuzz: an entry speed above the vehicle's line speed was capped, a comfort
-    time without its deceleration, train protection for a road driver and an initial gap on a
-    ring were ignored, each without a word."""
+    time without its deceleration, train protection for a road driver, an initial gap on a
+    ring, a sighting margin for a road driver and the signal aspects or block length of a
+    line without trains were ignored, each without a word."""
     from tractive.errors import ParameterError
 
     with pytest.raises(ParameterError) as exc:

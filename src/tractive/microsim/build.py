@@ -172,7 +172,7 @@ def pack_line(sc: Scenario) -> M.Line:
     k["ring"] = sc.ring
     k["dt"] = sc.dt
     k["block"] = lb
-    k["aspects"] = sc.aspects
+    k["aspects"] = sc.n_aspects
     k["interval"] = sc.interval
     k["queue_speed"] = 1.0
     k["queue_gap"] = 10.0

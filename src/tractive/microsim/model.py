@@ -102,7 +102,7 @@ class VehicleClass:
     comfort_time: float = 0.0
     comfort_deceleration: float | None = None
     min_gap: float = 0.0
-    sighting_margin: float = default("sighting_margin")
+    sighting_margin: float | None = None
     share: float = 1.0
     entry_speed: float | None = None
     trace: tuple[tuple[float, float], ...] = ()
@@ -129,7 +129,13 @@ class VehicleClass:
         if self.comfort_deceleration is not None:
             _positive("comfort_deceleration", self.comfort_deceleration, unit="m/s²")
         _positive("min_gap", self.min_gap, allow_zero=True, unit="m")
-        _positive("sighting_margin", self.sighting_margin, allow_zero=True, unit="m")
+        if self.sighting_margin is not None:
+            _positive("sighting_margin", self.sighting_margin, allow_zero=True, unit="m")
+            if self.law != "fixed-block":
+                raise ParameterError(
+                    "sighting_margin",
+                    f"is used with law = fixed-block only (got law = {self.law})",
+                )
         _positive("share", self.share)
         if self.entry_speed is not None:
             _positive("entry_speed", self.entry_speed, allow_zero=True, unit="m/s")
@@ -161,6 +167,13 @@ class VehicleClass:
         return self.vehicle.reaction_time if self.reaction_time is None else self.reaction_time
 
     @property
+    def LE(self) -> float:
+        """Sighting margin of a fixed block, m: given, or the signalling default."""
+        if self.sighting_margin is None:
+            return float(default("sighting_margin"))
+        return self.sighting_margin
+
+    @property
     def aE(self) -> float:
         """Emergency deceleration in the safe distance, m/s²."""
         if self.emergency_deceleration is None:
@@ -186,7 +199,7 @@ class VehicleClass:
             ("kind", LAW_CODES[self.law]), ("te", self.TE), ("ae", self.aE), ("af", self.aF),
             ("tc", self.comfort_time), ("ac", self.comfort_deceleration or 0.0),
             ("min_gap", self.min_gap), ("length", self.vehicle.vehicle_length),
-            ("sight", self.sighting_margin), ("stops", self.law == "timetable"),
+            ("sight", self.LE), ("stops", self.law == "timetable"),
             ("entry_speed", entry), ("atp", self.automatic_brake),
         ):  # fmt: skip
             rec[name] = value
@@ -327,7 +340,7 @@ class Scenario:
     sections: tuple[tuple[float, float], ...] = ()
     interval: float = 60.0
     block_length: float | None = None
-    aspects: int = 3
+    aspects: int | None = None
     trajectories: bool = False
     trajectory_every: int = 10
     name: str = "scenario"
@@ -370,13 +383,18 @@ class Scenario:
                         f"must be >= dt = {self.dt:g} s (got {getattr(lt, name):g} s)",
                     )
         self._check_lights_reachable()
-        if int(self.aspects) != self.aspects or not 2 <= self.aspects <= MAX_ASPECTS:
-            raise ParameterError(
-                "aspects", f"must be an integer in [2, {MAX_ASPECTS}] (got {self.aspects})"
-            )
+        n = self.n_aspects
+        if int(n) != n or not 2 <= n <= MAX_ASPECTS:
+            raise ParameterError("aspects", f"must be an integer in [2, {MAX_ASPECTS}] (got {n})")
+        trains = any(c.law == "fixed-block" for c in self.classes)
+        for name in ("aspects", "block_length"):
+            if getattr(self, name) is not None and not trains:
+                raise ParameterError(
+                    name, "is used by classes with law = fixed-block only (this scenario has none)"
+                )
         if self.block_length is not None:
             _positive("block_length", self.block_length, unit="m")
-        elif self.aspects == 2 and any(c.law == "fixed-block" for c in self.classes):
+        elif n == 2 and trains:
             raise ParameterError("block_length", "must be given with 2 aspects (stop / clear)")
         if not (1 <= self.trajectory_every <= 1e9):
             raise ParameterError(
@@ -420,6 +438,11 @@ class Scenario:
                     )
 
     @property
+    def n_aspects(self) -> int:
+        """Signal aspects n of the fixed blocks: given, or 3 (seed Fig. 2.20)."""
+        return 3 if self.aspects is None else self.aspects
+
+    @property
     def effective_block_length(self) -> float:
         """LB (m): given (required with n = 2 aspects), or the braking distance at the line
         speed of the fixed-block class spread over n − 2 blocks (seed §2.5.5); 0 without
@@ -431,4 +454,4 @@ class Scenario:
             return 0.0
         vmax = max(min(c.vehicle.line_speed, float(self.route.speed_limits.max())) for c in fb)
         ae = min(c.aE for c in fb)
-        return vmax * vmax / (2.0 * ae * (self.aspects - 2))
+        return vmax * vmax / (2.0 * ae * (self.n_aspects - 2))
