@@ -220,3 +220,32 @@ def test_a_class_level_error_names_the_class_and_the_line(tmp_path):
     assert res.exit_code == 2
     msg = json.loads(res.stdout)["error"]["message"]
     assert ", line " in msg and "classes[0].reaction_time: of class car must be >= dt" in msg
+
+
+def test_a_duration_of_no_whole_number_of_steps_is_rounded_and_said(tmp_path):
+    """Found by the fuzz: 1 s at dt = 0.3 s ran 3 steps (0.9 s) without a word. The duration
+    is rounded to the nearest whole number of steps (at least one), with a warning, and the
+    scenario carries the rounded duration (its flows and intervals are those of the run)."""
+    import dataclasses
+
+    from tractive.errors import RoundedInputWarning
+
+    sc = ms.load_scenario("car-platoon")
+    with pytest.warns(RoundedInputWarning, match=r"1 s is not a whole number of steps of dt = "
+                      r"0.3 s; 3 steps \(0.9 s\)"):  # fmt: skip
+        short = dataclasses.replace(sc, duration=1.0, dt=0.3)
+    assert short.duration == pytest.approx(0.9, rel=1e-15)
+    with pytest.warns(RoundedInputWarning, match=r"; 1 step \(0.5 s\)"):
+        one = dataclasses.replace(sc, duration=0.1, dt=0.5)  # never 0 steps
+    assert one.duration == 0.5
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        exact = dataclasses.replace(sc, duration=0.3 * 7, dt=0.3)  # 2.1 s: 7 steps (to 1e-9)
+    assert exact.duration == 0.3 * 7
+    path = _scenario_with(tmp_path, "car-platoon", 'dt = "0.2 s"', 'dt = "0.7 s"')
+    with pytest.warns(RoundedInputWarning, match=r"900 s is not a whole number of steps of "
+                      r"dt = 0.7 s; 1286 steps \(900.2 s\) simulated"):  # fmt: skip
+        res = runner.invoke(app, ["sim", str(path), "--json"])
+    assert res.exit_code == 0, res.output

@@ -1,6 +1,7 @@
 """Line microsimulation (issue 4): each test compares the simulation with an independent value."""
 
 import dataclasses
+import math
 
 import numpy as np
 import pandas as pd
@@ -104,7 +105,7 @@ def test_no_collision_when_leader_brakes_within_af(v0, te, ae, af_ratio, extra, 
             initial_gap=gap,
             class_sequence=(0, 1, 1, 1) if af >= ae else (0, 1),
         ),
-        duration=t + 40.0,
+        duration=math.ceil((t + 40.0) / dt) * dt,  # whole steps (else rounded with a warning)
         dt=dt,
     )
     res = ms.run(sc)
@@ -151,7 +152,7 @@ def test_platoon_flow_equals_min_spacing_flow_for_every_af(af, v_kmh):
         route=tv.Route.simple(1000.0, speed_limit=v),
         classes=(driver(failure_deceleration=af),),
         demand=ms.Demand(kind="max", vehicles=40),
-        duration=1000.0 / v + 1.2 * 40 / expected,
+        duration=math.ceil((1000.0 / v + 1.2 * 40 / expected) / 0.2) * 0.2,  # whole steps
         dt=0.2,
     )
     res = ms.run(sc)

@@ -309,3 +309,27 @@ def test_an_inline_cycle_equals_the_same_cycle_from_python(client):
     csv = client.post(f"{API}/cycle/download?format=csv", json=body)
     assert len(pd.read_csv(io.StringIO(csv.text))) == len(tv.follow_cycle(
         tv.preset("car"), cyc, dt=1.0).to_pandas())  # fmt: skip
+
+
+def test_warnings_of_a_request_are_answered_with_it(client):
+    """Plausibility warnings (the issue's 85 W meant as 85 kW) and rounded inputs were printed
+    by the command line but lost by the API (HTTP 200 with the absurd trip and no word). Every
+    answer with one carries ``warnings``, each time the mistake is made (not once per server),
+    and an answer without one has no such key."""
+    car = {"name": "my-car", "empty_mass": "1.3 t", "max_power": "85 W", "line_speed": "130 km/h"}
+    body = {"vehicle": car, "route": "demo-urban", "points": 0}
+    for _ in range(2):
+        got = post(client, "/vmax", {"vehicle": car})
+        assert any("W/kg" in w and "max_power" in w for w in got["warnings"]), got.get("warnings")
+    trip = post(client, "/trip", body)
+    assert any("W/kg" in w for w in trip["warnings"])
+    assert "warnings" not in post(client, "/vmax", {"vehicle": "car"})
+    # a scenario's warning stays with its job
+    spec = {"name": "w", "simulation": {"duration": "1 s", "dt": "0.3 s"},
+            "line": {"length": "1 km"}, "classes": [{"vehicle": "car"}],
+            "demand": {"kind": "platoon", "vehicles": 2}}  # fmt: skip
+    r = client.post(f"{API}/jobs/microsim", json={"scenario": spec})
+    assert r.status_code == 202, r.text
+    line = "duration: 1 s is not a whole number of steps of dt = 0.3 s; 3 steps (0.9 s) simulated"
+    assert r.json()["warnings"] == [line]
+    assert r.json()["estimate"]["warnings"] == [line]

@@ -391,3 +391,20 @@ def test_microsim_tab(browser, page_server):
     assert flows == first
     assert "sim.run=1" in browser.current_url
     screenshot(browser, "microsim")
+
+
+def test_the_page_shows_the_answers_warnings(browser, page_server):
+    """The API's warnings (here the issue's unit mistake, 85 W meant as 85 kW) are shown above
+    the tabs as the command line prints them, until that endpoint answers without them."""
+    open_page(browser, page_server, "tab=trip", "trip")
+    call = """const [body, done] = arguments;
+      import('/static/core.js').then((m) => m.api('/vmax', body)).then(() => {
+        const box = document.getElementById('page-warnings');
+        done([box.hidden, box.textContent]);
+      }).catch((e) => done([null, String(e)]));"""
+    car = {"name": "my-car", "empty_mass": "1.3 t", "max_power": "85 W", "line_speed": "130 km/h"}
+    want = api(page_server, "/vmax", {"vehicle": car})["warnings"]
+    hidden, text = browser.execute_async_script(call, {"vehicle": car})
+    assert hidden is False and text.split("\n") == [f"warning: {w}" for w in want]
+    hidden, text = browser.execute_async_script(call, {"vehicle": "car"})
+    assert hidden is True and text == ""

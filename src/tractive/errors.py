@@ -67,3 +67,8 @@ class InfeasibleError(TractiveError):
 class PlausibilityWarning(UserWarning):
     """A value lies far outside the range known for real vehicles of its kind (often a unit
     mistake: 85 W meant as 85 kW). See :mod:`tractive.plausibility` for the ranges and sources."""
+
+
+class RoundedInputWarning(UserWarning):
+    """An input was rounded to what the computation can do, and the result is for the rounded
+    value (e.g. a microsimulation duration that is not a whole number of time steps)."""

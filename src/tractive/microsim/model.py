@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import warnings
 from dataclasses import dataclass
 from typing import Literal
 
@@ -19,7 +20,7 @@ import numpy as np
 
 from tractive._checks import check_name, check_range
 from tractive.drive.route import Route
-from tractive.errors import ParameterError
+from tractive.errors import ParameterError, RoundedInputWarning
 from tractive.microsim import layout as M
 from tractive.physics.vehicle import Vehicle, load_vehicle
 from tractive.plausibility import control_findings, demand_findings, warn_all
@@ -359,6 +360,7 @@ class Scenario:
         _positive("interval", self.interval, unit="s")
         if self.duration / self.dt > 1e8:
             raise ParameterError("duration", "more than 1e8 steps: use a larger dt")
+        self._whole_steps()
         for i, c in enumerate(self.classes):
             if c.law in ("driver", "cbtc", "timetable") and c.TE < self.dt - 1e-12:
                 raise ParameterError(
@@ -412,6 +414,23 @@ class Scenario:
             raise ParameterError(
                 "demand.initial_gap", "is not used on a ring (the vehicles are spread evenly)"
             )
+
+    def _whole_steps(self) -> None:
+        """The run takes whole steps of dt: a duration that is not a whole number of them is
+        rounded to the nearest (at least one step) and the run says so; its flows, counts and
+        detector intervals are those of the rounded duration (before, 1 s at dt = 0.3 s ran
+        0.9 s without a word)."""
+        steps = self.duration / self.dt
+        n = max(1, round(steps))
+        if abs(steps - n) > 1e-9 * max(1.0, steps):
+            rounded = n * self.dt
+            warnings.warn(
+                f"duration: {self.duration:g} s is not a whole number of steps of dt = "
+                f"{self.dt:g} s; {n} step{'s' if n > 1 else ''} ({rounded:g} s) simulated",
+                RoundedInputWarning,
+                stacklevel=4,
+            )
+            object.__setattr__(self, "duration", rounded)
 
     def _check_lights_reachable(self) -> None:
         """On a straight line, a light closer to the entry than the comfortable stopping

@@ -99,7 +99,7 @@ def create_app(
     server processes, as ``/health`` reports it."""
     from fastapi_offline import FastAPIOffline
 
-    from tractive.web import page, routes_jobs, routes_page, routes_traffic, routes_trips
+    from tractive.web import page, routes_jobs, routes_page, routes_traffic, routes_trips, warned
 
     jobs = JobManager(
         workers=job_workers, max_queued=max_queued, kept=jobs_kept, spare=spare, root=state_dir
@@ -124,6 +124,8 @@ def create_app(
         lifespan=lifespan,
     )
     app.state.jobs = jobs
+    warned.install()  # the warnings of a request are answered with it
+    app.add_middleware(warned.CollectWarnings)
     app.add_exception_handler(TractiveError, tractive_error)
     app.add_exception_handler(RequestValidationError, validation_error)
     app.add_exception_handler(Exception, internal_error)

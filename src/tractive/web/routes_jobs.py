@@ -14,6 +14,7 @@ from tractive.web.jobs import JobManager, QueueFullError
 from tractive.web.jobstore import Job
 from tractive.web.routes_trips import MEDIA, Format, frame_response, json_response
 from tractive.web.schemas import SimJobIn
+from tractive.web.warned import with_warnings
 
 router = APIRouter()
 
@@ -41,14 +42,16 @@ def sim_estimate(spec: Any) -> dict[str, float]:
     check_work("scenario", size["memory_bytes"], L.MAX_SIM_MEMORY, "bytes of memory")
     rows = size["trajectory_rows"]
     check_work("scenario", rows, L.MAX_SIM_TRAJECTORY_ROWS, "trajectory samples")
-    return {
-        "name": sc.name,
-        "vehicles": size["vehicles"],
-        "steps": steps,
-        "vehicle_updates": updates,
-        "trajectory_rows": rows,
-        "memory_bytes": size["memory_bytes"],
-    }
+    return with_warnings(
+        {  # the scenario's warnings stay with the job (GET /jobs/{id})
+            "name": sc.name,
+            "vehicles": size["vehicles"],
+            "steps": steps,
+            "vehicle_updates": updates,
+            "trajectory_rows": rows,
+            "memory_bytes": size["memory_bytes"],
+        }
+    )
 
 
 def _job(request: Request, job_id: str) -> Job:
@@ -70,7 +73,7 @@ def start_microsim(body: SimJobIn, request: Request) -> Response:
         raise HTTPException(429, str(exc)) from None
     location = f"{request.url.path.rsplit('/jobs/', 1)[0]}/jobs/{job.id}"
     return Response(
-        dumps(job.info()), status_code=202, media_type="application/json",
+        dumps(with_warnings(job.info())), status_code=202, media_type="application/json",
         headers={"Location": location},
     )  # fmt: skip
 

@@ -25,6 +25,7 @@ from tractive.web.inputs import (
     vehicle_of,
 )
 from tractive.web.schemas import AccelIn, CycleIn, ForcesIn, SeriesIn, TripIn, VmaxIn
+from tractive.web.warned import with_warnings
 
 router = APIRouter()
 
@@ -37,8 +38,9 @@ MEDIA = {"csv": "text/csv", "parquet": "application/vnd.apache.parquet", "json":
 
 def json_response(obj: Any) -> Response:
     """``obj`` as compact JSON (NaN as null), without FastAPI's generic encoder (a time series
-    of thousands of numbers would cost more there than the run)."""
-    return Response(dumps(obj), media_type="application/json")
+    of thousands of numbers would cost more there than the run), with the request's warnings
+    (:mod:`tractive.web.warned`)."""
+    return Response(dumps(with_warnings(obj)), media_type="application/json")
 
 
 def _rows(kind: str) -> list[dict[str, Any]]:

@@ -25,7 +25,21 @@ export async function api(path, body, method, signal) {
   const r = await fetch(API + path, init);
   const data = await r.json().catch(() => null);
   if (!r.ok) throw new ApiError(message(r.status, data));
+  if (init.method === "POST") showWarnings(path.split("?")[0], data && data.warnings);
   return data;
+}
+
+const warned = new Map(); // endpoint -> the warnings of its latest answer
+function showWarnings(path, lines) {
+  // The API's warnings (plausibility, rounded inputs) as the command line prints them, until
+  // the endpoint answers without them.
+  if (lines && lines.length) warned.set(path, lines);
+  else warned.delete(path);
+  const box = document.getElementById("page-warnings");
+  if (!box) return;
+  const all = [...new Set([...warned.values()].flat())];
+  box.textContent = all.map((w) => `warning: ${w}`).join("\n");
+  box.hidden = all.length === 0;
 }
 
 let schemas = null;

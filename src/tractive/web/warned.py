@@ -1,0 +1,69 @@
+"""The warnings of one request (a plausibility warning such as "85 W meant as 85 kW?", a rounded
+input), answered with it: every JSON answer with a warning carries ``"warnings": [...]``, the
+lines the command line prints as ``warning: ...``.
+
+Python's warnings go to one global hook, and the endpoints run in a thread pool: the hook
+appends to the list of the request whose context it runs in (a context variable, which the
+thread pool carries over to the endpoint's thread); outside a request it shows the warning as
+before. The tractive warning categories are shown every time (not once per call site), so that
+the second request with the same mistake hears of it too.
+"""
+
+from __future__ import annotations
+
+import warnings
+from contextvars import ContextVar
+from typing import Any
+
+from tractive.errors import PlausibilityWarning, RoundedInputWarning
+
+CATEGORIES = (PlausibilityWarning, RoundedInputWarning)
+"""The warnings a request answers with."""
+
+_REQUEST: ContextVar[list[str] | None] = ContextVar("tractive_request_warnings", default=None)
+_installed: list[Any] = []
+
+
+def install() -> None:
+    """Route the warnings of :data:`CATEGORIES` to the request they occur in (once per
+    process)."""
+    if _installed:
+        return
+    shown = warnings.showwarning
+
+    def show(message: Any, category: Any, *args: Any, **kwargs: Any) -> None:
+        lines = _REQUEST.get()
+        if lines is not None and issubclass(category, CATEGORIES):
+            text = " ".join(str(message).split())
+            if text not in lines:
+                lines.append(text)
+            return
+        shown(message, category, *args, **kwargs)
+
+    for category in CATEGORIES:
+        warnings.filterwarnings("always", category=category)
+    warnings.showwarning = show
+    _installed.append(show)
+
+
+class CollectWarnings:
+    """ASGI middleware: each request starts with an empty list of warnings."""
+
+    def __init__(self, app: Any) -> None:
+        self.app = app
+
+    async def __call__(self, scope: Any, receive: Any, send: Any) -> None:
+        token = _REQUEST.set([] if scope["type"] == "http" else None)
+        try:
+            await self.app(scope, receive, send)
+        finally:
+            _REQUEST.reset(token)
+
+
+def with_warnings(obj: Any) -> Any:
+    """``obj`` (a JSON answer) with the request's warnings as ``"warnings"`` when there are
+    any and it is an object."""
+    lines = _REQUEST.get()
+    if lines and isinstance(obj, dict):
+        return {**obj, "warnings": list(lines)}
+    return obj
