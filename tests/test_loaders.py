@@ -335,8 +335,13 @@ failure_deceleration = "inf"
 comfort_time = "1.5 s"
 comfort_deceleration = "1 m/s^2"
 min_gap = "2 m"
-sighting_margin = "100 m"
 share = 0.5
+
+[[classes]]
+name = "train"
+vehicle = "car"
+law = "fixed-block"
+sighting_margin = "100 m"
 automatic_brake = false
 
 [demand]
@@ -382,7 +387,10 @@ def test_every_documented_key_loads_and_a_trace_class_runs(tmp_path):
             ms.VehicleClass(
                 "follower", car, law="driver", reaction_time=1.0, emergency_deceleration=3.0,
                 failure_deceleration=math.inf, comfort_time=1.5, comfort_deceleration=1.0,
-                min_gap=2.0, sighting_margin=100.0, share=0.5, automatic_brake=False,
+                min_gap=2.0, share=0.5,
+            ),
+            ms.VehicleClass(
+                "train", car, law="fixed-block", sighting_margin=100.0, automatic_brake=False
             ),
         ),
         demand=ms.Demand(

@@ -61,9 +61,8 @@ def test_library_cli_web_and_page_agree():
     # the microsimulation's fixed-block classes see the signal LE before it, as the capacity does
     from tractive.microsim.model import VehicleClass
 
-    assert VehicleClass.__dataclass_fields__["sighting_margin"].default == default(
-        "sighting_margin"
-    )
+    train = VehicleClass("metro", "metro", law="fixed-block")
+    assert train.LE == default("sighting_margin") == train.law_record()["sight"]
     # the page's sliders take these three from the API's schema (null default in capacity.js)
     js = (resources.files("tractive") / "web" / "static" / "capacity.js").read_text("utf-8")
     assert 'schema: "RailIn"' in js

@@ -124,8 +124,7 @@ def create_app(
         lifespan=lifespan,
     )
     app.state.jobs = jobs
-    warned.install()  # the warnings of a request are answered with it
-    app.add_middleware(warned.CollectWarnings)
+    app.add_middleware(warned.CollectWarnings)  # the warnings of a request are answered with it
     app.add_exception_handler(TractiveError, tractive_error)
     app.add_exception_handler(RequestValidationError, validation_error)
     app.add_exception_handler(Exception, internal_error)

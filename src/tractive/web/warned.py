@@ -21,29 +21,31 @@ CATEGORIES = (PlausibilityWarning, RoundedInputWarning)
 """The warnings a request answers with."""
 
 _REQUEST: ContextVar[list[str] | None] = ContextVar("tractive_request_warnings", default=None)
-_installed: list[Any] = []
+_before: list[Any] = [warnings.showwarning]  # the hook ours passes other warnings on to
+
+
+def _show(message: Any, category: Any, *args: Any, **kwargs: Any) -> None:
+    """The warnings hook: a warning of :data:`CATEGORIES` in a request goes to its list."""
+    lines = _REQUEST.get()
+    if lines is not None and issubclass(category, CATEGORIES):
+        text = " ".join(str(message).split())
+        if text not in lines:
+            lines.append(text)
+        return
+    _before[0](message, category, *args, **kwargs)
 
 
 def install() -> None:
-    """Route the warnings of :data:`CATEGORIES` to the request they occur in (once per
-    process)."""
-    if _installed:
-        return
-    shown = warnings.showwarning
-
-    def show(message: Any, category: Any, *args: Any, **kwargs: Any) -> None:
-        lines = _REQUEST.get()
-        if lines is not None and issubclass(category, CATEGORIES):
-            text = " ".join(str(message).split())
-            if text not in lines:
-                lines.append(text)
-            return
-        shown(message, category, *args, **kwargs)
-
+    """Route the warnings of :data:`CATEGORIES` to the request they occur in, shown every
+    time. Called at the start of every request: code that sets the warnings hook or filters
+    of the process for a while (``warnings.catch_warnings``, a test runner) puts its own back
+    when it is done, and the next request installs this one again."""
+    if warnings.showwarning is not _show:
+        _before[0] = warnings.showwarning
+        warnings.showwarning = _show
     for category in CATEGORIES:
-        warnings.filterwarnings("always", category=category)
-    warnings.showwarning = show
-    _installed.append(show)
+        if not any(f[0] == "always" and f[2] is category for f in warnings.filters):
+            warnings.filterwarnings("always", category=category)
 
 
 class CollectWarnings:
@@ -53,6 +55,8 @@ class CollectWarnings:
         self.app = app
 
     async def __call__(self, scope: Any, receive: Any, send: Any) -> None:
+        if scope["type"] == "http":
+            install()
         token = _REQUEST.set([] if scope["type"] == "http" else None)
         try:
             await self.app(scope, receive, send)
