@@ -420,3 +420,30 @@ def test_a_problem_of_a_stop_pattern_names_every_trip_of_it(tmp_path):
     line = next(p for p in feed.problems if p.startswith("stops farther than"))
     through = sorted(set(st.loc[st["stop_id"] == stops.loc[1, "stop_id"], "trip_id"]))
     assert len(through) == 2 and all(t in line for t in through)
+
+
+def test_repeated_rows_are_named(tmp_path):
+    """Found by a fuzz: a repeated route_id or stop_id used its first row, and a repeated stop
+    time was kept twice, without a line. A row given twice is ignored with a line (the trips
+    are those of the feed without it); a stop_sequence repeated with other values (which stop
+    comes first is not known) skips its trip with a line."""
+    feed_dir = write_feed(tmp_path / "f", lines=1, trips_per_direction=1)
+    ref = load_feed(feed_dir)
+    for name in ("routes", "stops", "stop_times"):
+        df = pd.read_csv(feed_dir / f"{name}.txt", dtype=str)
+        pd.concat([df, df.iloc[[0]]]).to_csv(feed_dir / f"{name}.txt", index=False)
+    feed = load_feed(feed_dir)
+    first_trip = pd.read_csv(feed_dir / "stop_times.txt", dtype=str)["trip_id"].iloc[0]
+    assert any(p.startswith("routes.txt: route_id repeated, the first row is used")
+               for p in feed.problems)  # fmt: skip
+    assert any(p.startswith("stops.txt: stop_id repeated, the first row is used")
+               for p in feed.problems)  # fmt: skip
+    assert f"stop_times.txt: 1 repeated rows are ignored (trips {first_trip})" in feed.problems
+    pd.testing.assert_frame_equal(feed.table(), ref.table())
+    st = pd.read_csv(feed_dir / "stop_times.txt", dtype=str).iloc[:-1]
+    extra = st.iloc[[1]].assign(stop_id=st["stop_id"].iloc[2])  # the same sequence, another stop
+    pd.concat([st, extra]).to_csv(feed_dir / "stop_times.txt", index=False)
+    feed = load_feed(feed_dir)
+    assert first_trip not in feed.trips and len(feed.trips) == len(ref.trips) - 1
+    assert any("stop_sequence repeated with other values, trip skipped" in p and first_trip in p
+               for p in feed.problems)  # fmt: skip

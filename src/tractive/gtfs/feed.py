@@ -179,7 +179,12 @@ def _trip_table(tables: FeedTables, opts: ImportOptions, probs: _Problems) -> pd
         trips["route_type"] = -1
     else:
         types = pd.to_numeric(routes.set_index("route_id")["route_type"], errors="coerce")
-        types = types[~types.index.duplicated()]
+        dup = types.index.duplicated()
+        if dup.any():
+            probs.lines.append(
+                f"routes.txt: route_id repeated, the first row is used: {listed(types.index[dup])}"
+            )
+        types = types[~dup]
         rt = trips["route_id"].map(types)
         known = trips.route_id.isin(types.index)
         valid = rt.map(is_route_type).astype(bool)
@@ -208,11 +213,25 @@ def _stop_times(tables: FeedTables, trips: pd.DataFrame, probs: _Problems) -> pd
                 f"stop_times.txt: {len(ids)} rows of trips not in trips.txt are ignored "
                 f"({listed(ids)})"
             )
-    st = st[~unknown].copy()
+    st = st[~unknown]
+    same = st.duplicated(keep="first")  # a row given twice (every column the same)
+    if same.any():
+        probs.lines.append(f"stop_times.txt: {int(same.sum())} repeated rows are ignored "
+                           f"(trips {listed(st.trip_id[same].unique())})")  # fmt: skip
+    st = st[~same].copy()
     arr, bad_a = parse_times(st["arrival_time"])
     dep, bad_d = parse_times(st["departure_time"])
     seq = pd.to_numeric(st["stop_sequence"], errors="coerce")
-    bad = bad_a | bad_d | seq.isna().to_numpy()
+    # two different rows at one stop_sequence of a trip: the order of its stops is not known
+    twice = (
+        pd.Series(list(zip(st["trip_id"], seq, strict=True)), index=st.index)
+        .duplicated(keep=False)
+        .to_numpy()
+        & seq.notna().to_numpy()
+    )
+    bad = bad_a | bad_d | seq.isna().to_numpy() | twice
+    for tid in st.trip_id[twice].unique():
+        probs.add("stop_times.txt: stop_sequence repeated with other values, trip skipped", tid)
     for tid in st.trip_id[bad_a | bad_d].unique():
         probs.add("stop_times.txt: arrival_time/departure_time not H:MM:SS, trip skipped", tid)
     for tid in st.trip_id[seq.isna().to_numpy()].unique():
@@ -255,7 +274,13 @@ class _Context:
         stops = tables.get("stops")
         self.stops: pd.DataFrame | None = None
         if stops is not None:
-            stops = stops.drop_duplicates("stop_id").set_index("stop_id")
+            dup = stops["stop_id"].duplicated()
+            if dup.any():
+                probs.lines.append(
+                    f"stops.txt: stop_id repeated, the first row is used: "
+                    f"{listed(stops.stop_id[dup])}"
+                )
+            stops = stops[~dup].set_index("stop_id")
             lat = pd.to_numeric(stops["stop_lat"], errors="coerce")
             lon = pd.to_numeric(stops["stop_lon"], errors="coerce")
             # outside WGS 84 (inf, lat 999): as not a number (the projection fails on them)
