@@ -237,3 +237,52 @@ def test_feed_filters_that_match_nothing_say_so(tmp_path, feed, text):
     with pytest.raises(ParameterError) as exc:
         load_study(spec, tmp_path)
     assert text in str(exc.value)
+
+
+CAIRNS = Path(__file__).parent / "data" / "gtfs" / "cairns"
+
+
+@pytest.mark.parametrize(
+    ("day", "services", "trips"),
+    [
+        # read off the feed's calendar.txt and calendar_dates.txt by hand
+        ("2014-06-03", ["Weekday-00"], 21),  # a Tuesday
+        ("2014-05-30", ["Weekday-00", "Weekday-00-0000100"], 30),  # a Friday: its extra trips
+        ("2014-05-31", ["Saturday-00"], 28),
+        ("2014-06-09", ["Sunday-00"], 8),  # Queen's Birthday: weekday removed, Sunday added
+    ],
+)
+def test_a_service_date_keeps_the_trips_of_that_day(day, services, trips):
+    """A study (and ``ImportOptions.service_date``) can take the trips that run on one date:
+    calendar.txt's weekdays within start_date..end_date, with calendar_dates.txt's added and
+    removed services (calendar.txt was not read: every service's trips were imported)."""
+    import datetime
+
+    from tractive.gtfs import ImportOptions, load_feed
+
+    for date in (day, datetime.date.fromisoformat(day)):  # a string or a TOML date
+        spec = study_dict({"name": "c", "vehicles": ["electric-bus"],
+                           "feed": {"path": str(CAIRNS), "service_date": date}})  # fmt: skip
+        got = load_study(spec, CAIRNS)
+        ids = sorted({t.service_id.removeprefix("CNS2014-CNS_MUL-") for t in got.trips})
+        assert ids == services and len(got.trips) == trips
+    feed = load_feed(CAIRNS, ImportOptions(service_date=day))
+    assert len(feed.trips) == trips and feed.problems == ()
+
+
+def test_a_service_date_without_trips_or_calendar_says_so(tmp_path):
+    spec = study_dict({"name": "c", "vehicles": ["electric-bus"],
+                       "feed": {"path": str(CAIRNS), "service_date": "2015-01-05"}})  # fmt: skip
+    with pytest.raises(ParameterError, match=r"no trip runs on 2015-01-05 Monday by the "
+                       r"calendar \(services that day: none\)"):  # fmt: skip
+        load_study(spec, CAIRNS)
+    with pytest.raises(ParameterError, match=r"feed.service_date: must be a date YYYY-MM-DD"):
+        study_dict({"name": "c", "vehicles": ["bev-car"],
+                    "feed": {"path": "x", "service_date": "next monday"}})  # fmt: skip
+    write_feed(tmp_path / "feed", lines=1, trips_per_direction=1)
+    (tmp_path / "feed" / "calendar.txt").unlink()
+    spec = study_dict({"name": "f", "vehicles": ["bev-car"],
+                       "feed": {"path": "feed", "service_date": "2025-03-03"}})  # fmt: skip
+    with pytest.raises(ParameterError, match=r"service_date: .* neither calendar.txt nor "
+                       r"calendar_dates.txt"):  # fmt: skip
+        load_study(spec, tmp_path)

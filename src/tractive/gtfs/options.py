@@ -3,6 +3,7 @@ a DEM raster sampled along the shapes, :mod:`tractive.gtfs.dem`)."""
 
 from __future__ import annotations
 
+import datetime as dt
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -54,8 +55,10 @@ class ImportOptions:
     (distance along the shape, m; elevation, m) giving the height profile of the shapes it
     lists (:func:`read_elevation`); ``dem``: a DEM raster (:func:`~tractive.gtfs.dem.read_dem`)
     sampled every ``dem_spacing`` m along the shapes without a CSV profile; ``service_ids``:
-    import only these services (all if empty); ``merge_distance``: consecutive stops closer
-    than this (m) along the line are one stop.
+    import only these services (all if empty); ``service_date``: import only the trips that
+    run on this date (a ``datetime.date`` or ``"YYYY-MM-DD"``; by calendar.txt and
+    calendar_dates.txt, :mod:`tractive.gtfs.calendar`; None: every service);
+    ``merge_distance``: consecutive stops closer than this (m) along the line are one stop.
     """
 
     speed_limits: MappingProxyType[int, float | None] = field(
@@ -65,6 +68,7 @@ class ImportOptions:
         default_factory=lambda: MappingProxyType({})
     )
     service_ids: tuple[str, ...] = ()
+    service_date: dt.date | None = None
     merge_distance: float = 1.0
     dem: Dem | None = None
     dem_spacing: float = DEM_SPACING
@@ -75,6 +79,10 @@ class ImportOptions:
             if v is not None and not (np.isfinite(v) and 0 < v <= 150.0):
                 raise ParameterError(f"speed_limits[{k}]", f"must be in (0, 150] m/s (got {v})")
         object.__setattr__(self, "speed_limits", MappingProxyType(limits))
+        if self.service_date is not None:
+            from tractive.gtfs.calendar import service_date
+
+            object.__setattr__(self, "service_date", service_date(self.service_date))
         if not (0.0 <= self.merge_distance <= 50.0):
             raise ParameterError("merge_distance", "must be in [0, 50] m")
         if not (1.0 <= self.dem_spacing <= 1000.0):

@@ -9,6 +9,7 @@ chunk_size = 2000                 # simulations per chunk (one Parquet part each
 [feed]                            # or: routes = ["demo-urban", "my-line.toml"]
 path = "cairns.zip"               # relative to the study file
 service_ids = []                  # all services if empty
+service_date = 2014-06-03         # optional: the trips that run that day (calendar.txt)
 route_ids = []                    # all routes if empty
 elevation = "elevation.csv"       # optional (tractive.gtfs.read_elevation)
 dem = "dem.tif"                   # optional DEM raster for shapes without a CSV profile
@@ -29,6 +30,7 @@ Every table is a frozen pydantic model with unknown keys refused ("did you mean 
 
 from __future__ import annotations
 
+import datetime as dt
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -66,10 +68,24 @@ Condition = Annotated[list[Number], Field(min_length=1)] | Uniform | None
 class FeedSection(FileTable):
     path: StrictStr
     service_ids: list[StrictStr] = Field(default_factory=list)
+    service_date: dt.date | StrictStr | None = None
     route_ids: list[StrictStr] = Field(default_factory=list)
     elevation: StrictStr | None = None
     dem: StrictStr | None = None
     max_trips: StrictInt | None = Field(default=None, ge=1)
+
+    @field_validator("service_date")
+    @classmethod
+    def _a_date(cls, value: dt.date | str | None) -> dt.date | None:
+        from tractive.errors import ParameterError
+        from tractive.gtfs.calendar import service_date
+
+        if value is None:
+            return None
+        try:
+            return service_date(value)
+        except ParameterError as exc:
+            raise ValueError(exc.message) from None
 
 
 class DesignSection(FileTable):
