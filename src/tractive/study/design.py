@@ -119,9 +119,7 @@ def load_study(spec: StudyFile, folder: Path) -> Study:
         f = spec.feed
         elev = {} if f.elevation is None else {"elevation": _read_elev(folder / f.elevation)}
         elev |= {} if f.dem is None else {"dem": read_dem(folder / f.dem)}
-        opts = ImportOptions(
-            service_ids=tuple(f.service_ids), service_date=f.service_date, **elev
-        )
+        opts = ImportOptions(service_ids=tuple(f.service_ids), service_date=f.service_date, **elev)
         feed = load_feed(folder / f.path, opts)
         problems = feed.problems
         usable = {t.route_id for t in feed.trips.values()}

@@ -35,6 +35,7 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 from pydantic import (
+    BeforeValidator,
     Field,
     StrictInt,
     StrictStr,
@@ -65,27 +66,27 @@ class Uniform(FileTable):
 Condition = Annotated[list[Number], Field(min_length=1)] | Uniform | None
 
 
+def _a_date(value: Any) -> dt.date | None:
+    """A TOML date or a text ``YYYY-MM-DD`` as a date (before the strict date check)."""
+    from tractive.errors import ParameterError
+    from tractive.gtfs.calendar import service_date
+
+    if value is None:
+        return None
+    try:
+        return service_date(value)
+    except ParameterError as exc:
+        raise ValueError(exc.message) from None
+
+
 class FeedSection(FileTable):
     path: StrictStr
     service_ids: list[StrictStr] = Field(default_factory=list)
-    service_date: dt.date | StrictStr | None = None
+    service_date: Annotated[dt.date | None, BeforeValidator(_a_date)] = None
     route_ids: list[StrictStr] = Field(default_factory=list)
     elevation: StrictStr | None = None
     dem: StrictStr | None = None
     max_trips: StrictInt | None = Field(default=None, ge=1)
-
-    @field_validator("service_date")
-    @classmethod
-    def _a_date(cls, value: dt.date | str | None) -> dt.date | None:
-        from tractive.errors import ParameterError
-        from tractive.gtfs.calendar import service_date
-
-        if value is None:
-            return None
-        try:
-            return service_date(value)
-        except ParameterError as exc:
-            raise ValueError(exc.message) from None
 
 
 class DesignSection(FileTable):
