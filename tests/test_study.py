@@ -286,3 +286,35 @@ def test_a_service_date_without_trips_or_calendar_says_so(tmp_path):
     with pytest.raises(ParameterError, match=r"service_date: .* neither calendar.txt nor "
                        r"calendar_dates.txt"):  # fmt: skip
         load_study(spec, tmp_path)
+
+
+AUX = [{"temperature": -10, "power": "24 kW"}, {"temperature": 20, "power": "6 kW"}]
+
+
+@pytest.mark.parametrize(
+    ("extra", "field", "text"),
+    [
+        ({"auxiliary": AUX}, "auxiliary", "conditions.temperature only"),
+        ({"auxiliary": [*AUX, {"temperature": 20, "power": "9 kW"}],
+          "conditions": {"temperature": [0]}}, "auxiliary", "temperature 20 °C given twice"),
+        ({"auxiliary": AUX, "conditions": {"temperature": [-10, 35]}},
+         "conditions.temperature", "35 °C is beyond the [[auxiliary]] points (-10 to 20 °C)"),
+        ({"auxiliary": AUX, "design": {"kind": "monte-carlo", "samples": 3},
+          "conditions": {"temperature": {"low": -20, "high": 0}}}, "conditions.temperature",
+         "-20 °C is beyond"),
+        ({"design": {"samples": 10}}, "design.samples", "monte-carlo only"),
+        ({"design": {"seed": 7}}, "design.seed", "monte-carlo only"),
+    ],
+)  # fmt: skip
+def test_study_keys_without_effect_or_extrapolated_are_refused(tmp_path, extra, field, text):
+    """Found by the fuzz: [[auxiliary]] points without a temperature condition, a temperature
+    point given twice (np.interp took one of them), samples or a seed under a grid were
+    accepted and had no effect, and a temperature beyond the points took the nearest point's
+    power, each without a word."""
+    base = {"name": "b", "vehicles": ["bev-car"], "routes": ["demo-urban"]}
+    with pytest.raises(ParameterError) as exc:
+        load_study(study_dict({**base, **extra}), tmp_path)
+    assert exc.value.field == field and text in exc.value.message, str(exc.value)
+    ok = {"auxiliary": AUX, "conditions": {"temperature": [-10, 5, 20]}}
+    table = load_study(study_dict({**base, **ok}), tmp_path).conditions
+    assert table["auxiliary_power"].tolist() == [24e3, 15e3, 6e3]  # linear between the points

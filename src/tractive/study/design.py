@@ -80,6 +80,7 @@ def conditions_table(spec: StudyFile) -> pd.DataFrame:
         )
     if "temperature" in given and not spec.auxiliary:
         raise ParameterError("auxiliary", "temperature needs [[auxiliary]] points (°C, power)")
+    _check_unused(spec, given)
     if spec.design.kind == "grid":
         for key, v in given.items():
             if isinstance(v, Uniform):
@@ -107,6 +108,39 @@ def conditions_table(spec: StudyFile) -> pd.DataFrame:
         )
     df.insert(0, "condition", np.arange(len(df)))
     return df
+
+
+def _check_unused(spec: StudyFile, given: dict[str, object]) -> None:
+    """Refuse what would have no effect or be extrapolated without a word: [[auxiliary]]
+    points without a temperature condition, a temperature point given twice, a temperature
+    beyond the points (its power would be that of the nearest point), samples or a seed for a
+    grid (it takes every combination)."""
+    if spec.auxiliary and "temperature" not in given:
+        raise ParameterError(
+            "auxiliary", "the points are used with conditions.temperature only (none given)"
+        )
+    if spec.auxiliary:
+        temps = [p.temperature for p in spec.auxiliary]
+        twice = sorted({t for t in temps if temps.count(t) > 1})
+        if twice:
+            raise ParameterError("auxiliary", f"temperature {twice[0]:g} °C given twice")
+        t = given["temperature"]
+        ends = [t.low, t.high] if isinstance(t, Uniform) else list(t)  # type: ignore[call-overload]
+        lo, hi = min(temps), max(temps)
+        out = [x for x in ends if not lo <= x <= hi]
+        if out:
+            raise ParameterError(
+                "conditions.temperature",
+                f"{out[0]:g} °C is beyond the [[auxiliary]] points ({lo:g} to {hi:g} °C): add "
+                "a point there (the power is not extrapolated)",
+            )
+    if spec.design.kind == "grid":  # (a stored study's dump holds the defaults: None, 0)
+        for key, unset in (("samples", None), ("seed", 0)):
+            if getattr(spec.design, key) != unset:
+                raise ParameterError(
+                    f"design.{key}",
+                    "is used by kind = monte-carlo only (a grid takes every combination)",
+                )
 
 
 def load_study(spec: StudyFile, folder: Path) -> Study:
