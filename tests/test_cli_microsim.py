@@ -249,3 +249,35 @@ def test_a_duration_of_no_whole_number_of_steps_is_rounded_and_said(tmp_path):
                       r"dt = 0.7 s; 1286 steps \(900.2 s\) simulated"):  # fmt: skip
         res = runner.invoke(app, ["sim", str(path), "--json"])
     assert res.exit_code == 0, res.output
+
+
+def test_a_trace_above_the_line_limit_warns():
+    """Found by the fuzz: a trace class followed its acceleration trace to 198 km/h on a 50
+    km/h line without a word. A trace is a prescribed a(t) (disturbance experiments may want
+    it as given), so it still runs, with a ScenarioWarning giving the speed it asks for: the
+    entry speed plus the largest rise of the integral of a (from t = 0 for a platoon, over any
+    interval for demands that enter later)."""
+    import dataclasses
+    import warnings
+
+    from tractive.errors import ScenarioWarning
+
+    sc = ms.load_scenario("car-platoon")
+    line = sc.route  # 50 km/h, the car enters at it
+    assert float(line.speed_limits.max()) == pytest.approx(50 / 3.6)
+    v0 = 50 / 3.6
+    lead = ms.VehicleClass("lead", "car", law="trace", entry_speed=v0,
+                           trace=((0.0, 0.0), (10.0, 1.0), (20.0, 0.0)))  # fmt: skip
+    demand = ms.Demand(kind="platoon", vehicles=2, class_sequence=(0, 1))
+    with pytest.warns(ScenarioWarning, match=r"classes\[0\].trace: class lead is asked for 86 "
+                      r"km/h \(at t = 20 s\), above .* \(50 km/h\)"):  # fmt: skip
+        dataclasses.replace(sc, classes=(lead, sc.classes[0]), demand=demand)
+    back = ms.VehicleClass("lead", "car", law="trace", entry_speed=v0,
+                           trace=((0.0, -1.0), (5.0, 1.0), (10.0, 0.0)))  # fmt: skip
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # down 5 m/s and back up: within the limit
+        dataclasses.replace(sc, classes=(back, sc.classes[0]), demand=demand)
+    flow = ms.Demand(kind="flow", flow=0.1, class_sequence=(0, 1))
+    with pytest.warns(ScenarioWarning, match=r"asked for 68 km/h \(at t = 10 s\)"):
+        # entering at t = 5 s, a vehicle gains the whole 5 m/s of the second segment
+        dataclasses.replace(sc, classes=(back, sc.classes[0]), demand=flow)

@@ -63,6 +63,9 @@ def crossing_times(traj, x):
 
 
 # ---- no collision, ever (law 1) ------------------------------------------------------------------
+# the adversarial leader's trace may ask for speeds above the line's limit (it warns): the
+# followers' safety does not depend on it
+@pytest.mark.filterwarnings("ignore::tractive.errors.ScenarioWarning")
 @settings(max_examples=30, deadline=None)
 @given(
     v0=st.floats(0.0, 30.0),

@@ -72,3 +72,9 @@ class PlausibilityWarning(UserWarning):
 class RoundedInputWarning(UserWarning):
     """An input was rounded to what the computation can do, and the result is for the rounded
     value (e.g. a microsimulation duration that is not a whole number of time steps)."""
+
+
+class ScenarioWarning(UserWarning):
+    """A scenario runs as given but does something its line does not allow (a prescribed trace
+    above the speed limit): the run is what was asked for, and the warning says where it
+    departs from the line."""

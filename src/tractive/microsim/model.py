@@ -22,6 +22,7 @@ from tractive._checks import check_name, check_range
 from tractive.drive.route import Route
 from tractive.errors import ParameterError, RoundedInputWarning
 from tractive.microsim import layout as M
+from tractive.microsim.checks import lights_reachable, traces_within_limits
 from tractive.physics.vehicle import Vehicle, load_vehicle
 from tractive.plausibility import control_findings, demand_findings, warn_all
 from tractive.traffic.signalling import default
@@ -384,7 +385,8 @@ class Scenario:
                         f"lights[{i}].{name}",
                         f"must be >= dt = {self.dt:g} s (got {getattr(lt, name):g} s)",
                     )
-        self._check_lights_reachable()
+        lights_reachable(self)
+        traces_within_limits(self)
         n = self.n_aspects
         if int(n) != n or not 2 <= n <= MAX_ASPECTS:
             raise ParameterError("aspects", f"must be an integer in [2, {MAX_ASPECTS}] (got {n})")
@@ -431,30 +433,6 @@ class Scenario:
                 stacklevel=4,
             )
             object.__setattr__(self, "duration", rounded)
-
-    def _check_lights_reachable(self) -> None:
-        """On a straight line, a light closer to the entry than the comfortable stopping
-        distance v²/(2·b) of a class entering at speed v (its entry speed within its own and
-        the line's limit, service deceleration b) is refused: such vehicles enter too late to
-        stop at its red and pass it as at amber, so the light would have no effect (the run
-        would show a street without it). On a ring the vehicles are placed at t = 0."""
-        if self.ring or not self.lights:
-            return
-        v_line = float(self.route.speed_limit_at(0.0))
-        for i, lt in enumerate(self.lights):
-            for c in self.classes:
-                if c.law == "fixed-block":
-                    continue  # trains obey their signals, not the lights
-                v = min(float(c.law_record()["entry_speed"]), c.vehicle.line_speed, v_line)
-                need = v * v / (2.0 * c.vehicle.service_deceleration)
-                if lt.position < need:
-                    raise ParameterError(
-                        f"lights[{i}].position",
-                        f"must be >= {need:.4g} m from the entry (got {lt.position:g} m): class "
-                        f"{c.name} enters at {v * 3.6:.4g} km/h and needs v²/(2·b) = "
-                        f"{need:.4g} m to stop at its red with service_deceleration b = "
-                        f"{c.vehicle.service_deceleration:g} m/s² (else it passes as at amber)",
-                    )
 
     @property
     def n_aspects(self) -> int:

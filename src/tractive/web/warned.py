@@ -15,9 +15,9 @@ import warnings
 from contextvars import ContextVar
 from typing import Any
 
-from tractive.errors import PlausibilityWarning, RoundedInputWarning
+from tractive.errors import PlausibilityWarning, RoundedInputWarning, ScenarioWarning
 
-CATEGORIES = (PlausibilityWarning, RoundedInputWarning)
+CATEGORIES = (PlausibilityWarning, RoundedInputWarning, ScenarioWarning)
 """The warnings a request answers with."""
 
 _REQUEST: ContextVar[list[str] | None] = ContextVar("tractive_request_warnings", default=None)

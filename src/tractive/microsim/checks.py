@@ -1,0 +1,79 @@
+"""Checks of a microsimulation scenario that look at its line and classes together, run when it
+is built (:class:`~tractive.microsim.model.Scenario`): a scenario whose run would show something
+other than what it describes is refused, or one that departs from its line warns, with one line
+naming the key."""
+
+from __future__ import annotations
+
+import itertools
+import warnings
+from typing import TYPE_CHECKING
+
+from tractive.errors import ParameterError, ScenarioWarning
+
+if TYPE_CHECKING:
+    from tractive.microsim.model import Scenario
+
+TRACE_MARGIN = 0.5
+"""m/s: how far a trace may ask for a speed above the line's highest limit and its vehicle's
+line speed (a trace that is meant to return to its entry speed is not refused for rounding)."""
+
+
+def lights_reachable(sc: Scenario) -> None:
+    """On a straight line, a light closer to the entry than the comfortable stopping
+    distance v²/(2·b) of a class entering at speed v (its entry speed within its own and
+    the line's limit, service deceleration b) is refused: such vehicles enter too late to
+    stop at its red and pass it as at amber, so the light would have no effect (the run
+    would show a street without it). On a ring the vehicles are placed at t = 0."""
+    if sc.ring or not sc.lights:
+        return
+    v_line = float(sc.route.speed_limit_at(0.0))
+    for i, lt in enumerate(sc.lights):
+        for c in sc.classes:
+            if c.law == "fixed-block":
+                continue  # trains obey their signals, not the lights
+            v = min(float(c.law_record()["entry_speed"]), c.vehicle.line_speed, v_line)
+            need = v * v / (2.0 * c.vehicle.service_deceleration)
+            if lt.position < need:
+                raise ParameterError(
+                    f"lights[{i}].position",
+                    f"must be >= {need:.4g} m from the entry (got {lt.position:g} m): class "
+                    f"{c.name} enters at {v * 3.6:.4g} km/h and needs v²/(2·b) = "
+                    f"{need:.4g} m to stop at its red with service_deceleration b = "
+                    f"{c.vehicle.service_deceleration:g} m/s² (else it passes as at amber)",
+                )
+
+
+def traces_within_limits(sc: Scenario) -> None:
+    """A trace class (a prescribed acceleration a(t), the trace's first value before its first
+    time, in the run's time) is followed as given, limits or not (a disturbance experiment may
+    want that): a trace under which a vehicle of the class would rise from its entry speed
+    above the line's highest speed limit and its vehicle's line speed (by more than
+    :data:`TRACE_MARGIN`) within the duration warns (ScenarioWarning; it ran a car at 198 km/h
+    on a 50 km/h line without a word). A platoon enters at t = 0; other
+    demands at any time, so the largest rise over any interval of the trace counts. The speed
+    is piecewise linear in time: its extremes are at the trace's times."""
+    v_line = float(sc.route.speed_limits.max())
+    for i, c in enumerate(sc.classes):
+        if c.law != "trace":
+            continue
+        top = min(v_line, c.vehicle.line_speed)
+        cuts = sorted({0.0, sc.duration, *(t for t, _ in c.trace if 0.0 < t < sc.duration)})
+        rise, low, peak, t_peak = 0.0, 0.0, 0.0, 0.0  # integral of a since t = 0, its minimum
+        for t0, t1 in itertools.pairwise(cuts):
+            a = next((a for t, a in reversed(c.trace) if t <= t0), c.trace[0][1])
+            rise += a * (t1 - t0)
+            if rise - low > peak:
+                peak, t_peak = rise - low, t1
+            if sc.demand.kind != "platoon":
+                low = min(low, rise)
+        v = float(c.law_record()["entry_speed"]) + peak
+        if v > top + TRACE_MARGIN:
+            warnings.warn(
+                f"classes[{i}].trace: class {c.name} is asked for {v * 3.6:.4g} km/h (at t = "
+                f"{t_peak:g} s), above the line's speed limit and the vehicle's line speed "
+                f"({top * 3.6:.4g} km/h); a trace is followed as given (within the vehicle's "
+                "power), limits or not",
+                ScenarioWarning,
+                stacklevel=5,
+            )
