@@ -122,7 +122,9 @@ def test_modes(tmp_path):
             "--sighting-margin",
         ),
         (("capacity", "rail", "--system-delay", "3 s"), "fixed-block"),
-        (("capacity", "rail", "--margin", "30 m"), "--margin"),
+        (("capacity", "rail", "--margin", "30 m"), "margin: --margin"),  # named as given
+        # an unknown signalling is named as such (not as an option of another signalling)
+        (("capacity", "rail", "--signalling", "magic", "--aspects", "4"), "signalling: must be"),
         (("capacity", "signal", "--green", "100 s", "--cycle", "90 s"), "effective_green"),
         (("capacity", "greenshields", "--jam-density", "0/km"), "jam_density"),
         (("los", "--density", "-3/km"), "density"),

@@ -281,3 +281,20 @@ def test_a_trace_above_the_line_limit_warns():
     with pytest.warns(ScenarioWarning, match=r"asked for 68 km/h \(at t = 10 s\)"):
         # entering at t = 5 s, a vehicle gains the whole 5 m/s of the second segment
         dataclasses.replace(sc, classes=(back, sc.classes[0]), demand=flow)
+
+
+def test_a_trace_that_stops_and_starts_again_is_counted_from_rest():
+    """Found by the review: a platoon's trace that brakes to a stop and then accelerates
+    reached 107 km/h on a 50 km/h line without a warning (the speed cannot go below 0, the
+    integral of a did). Entry 10 m/s, −5 m/s² for 10 s (at rest after 2 s), then +1 m/s² to
+    t = 40 s: 30 m/s = 108 km/h."""
+    import dataclasses
+
+    from tractive.errors import ScenarioWarning
+
+    sc = dataclasses.replace(ms.load_scenario("car-platoon"), duration=40.0)
+    lead = ms.VehicleClass("lead", "car", law="trace", entry_speed=10.0,
+                           trace=((0.0, -5.0), (10.0, 1.0)))  # fmt: skip
+    demand = ms.Demand(kind="platoon", vehicles=2, class_sequence=(0, 1))
+    with pytest.warns(ScenarioWarning, match=r"asked for 108 km/h \(at t = 40 s\)"):
+        dataclasses.replace(sc, classes=(lead, sc.classes[0]), demand=demand)

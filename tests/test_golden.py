@@ -65,6 +65,8 @@ def test_outputs_agree_with_the_frozen_ones(name, outputs) -> None:
         # of, the summary's largest energy in J (kWh x 3.6e6), or 1e-9 when relative
         energy = merged["key"].str.endswith("_kwh") & ~residual
         scale = 3.6e6 * float(np.nanmax(np.abs(rest["value_old"][energy]), initial=1.0))
+        grouped = merged["key"].str.endswith("_j") | merged["key"].str.endswith("residual")
+        assert grouped[residual].all(), f"{name}: a residual key of another unit"
         for unit, atol in (("_j", 1e-9 * scale), ("residual", 1e-9)):
             rows = merged[residual & merged["key"].str.endswith(unit)]
             _close(rows["value_new"], rows["value_old"], f"{name} ({unit})", atol=atol)

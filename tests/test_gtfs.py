@@ -447,3 +447,26 @@ def test_repeated_rows_are_named(tmp_path):
     assert first_trip not in feed.trips and len(feed.trips) == len(ref.trips) - 1
     assert any("stop_sequence repeated with other values, trip skipped" in p and first_trip in p
                for p in feed.problems)  # fmt: skip
+
+
+def test_calendar_rows_that_are_not_dates_are_named(tmp_path):
+    """Found by the review: a 7-digit date ("2014063") was read as 2014-06-03, and a row with
+    start_date after end_date was dropped without a line."""
+    import datetime
+
+    from tractive.gtfs import ImportOptions
+    from tractive.gtfs.calendar import service_date
+
+    feed_dir = write_feed(tmp_path / "f", lines=1, trips_per_direction=1)
+    cal = pd.read_csv(feed_dir / "calendar.txt", dtype=str)
+    day = "2025-03-03"  # a Monday inside the generated calendar
+    assert len(load_feed(feed_dir, ImportOptions(service_date=day)).trips) == 2
+    for start, end, text in (("2025010", "20251231", "not YYYYMMDD"),
+                             ("20251231", "20250101", "start_date after end_date")):  # fmt: skip
+        cal.assign(start_date=start, end_date=end).to_csv(feed_dir / "calendar.txt", index=False)
+        feed = load_feed(feed_dir, ImportOptions(service_date=day))
+        assert not feed.trips and any(text in p for p in feed.problems), feed.problems
+    assert service_date("2014-06-03") == datetime.date(2014, 6, 3)
+    for bad in ("20140603", "2014-W23-2", "2014-06-31", "monday"):
+        with pytest.raises(ParameterError, match="service_date: must be a date YYYY-MM-DD"):
+            service_date(bad)

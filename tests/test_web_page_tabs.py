@@ -408,3 +408,12 @@ def test_the_page_shows_the_answers_warnings(browser, page_server):
     assert hidden is False and text.split("\n") == [f"warning: {w}" for w in want]
     hidden, text = browser.execute_async_script(call, {"vehicle": "car"})
     assert hidden is True and text == ""
+    # two requests out at once (settings A and B of a comparison): both answers' warnings,
+    # whichever comes last
+    both = """const [a, b, done] = arguments;
+      import('/static/core.js').then((m) => Promise.all([m.api('/vmax', a), m.api('/vmax', b)]))
+        .then(() => done(document.getElementById('page-warnings').textContent));"""
+    for pair in (({"vehicle": car}, {"vehicle": "car"}), ({"vehicle": "car"}, {"vehicle": car})):
+        assert browser.execute_async_script(both, *pair).split("\n") == [
+            f"warning: {w}" for w in want
+        ]

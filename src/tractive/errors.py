@@ -11,6 +11,12 @@ def one_line(text: str) -> str:
     return str(text).replace("\r", "\\r").replace("\n", "\\n")
 
 
+def warning_line(message: object) -> str:
+    """A warning's message as one line, as the command line prints it after ``warning:`` and
+    the web API answers it (``warnings``)."""
+    return " ".join(str(message).split())
+
+
 def did_you_mean(name: str, choices: Iterable[str]) -> str:
     """``"did you mean 'duration'?"`` for the closest of ``choices`` (difflib), else the list."""
     known = sorted({str(c) for c in choices})

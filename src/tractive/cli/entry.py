@@ -35,7 +35,9 @@ def _root(
 
 
 def _show_warning(message: Any, category: Any, *args: Any, **kwargs: Any) -> None:
-    text = " ".join(str(message).split())
+    from tractive.errors import warning_line
+
+    text = warning_line(message)
     if text not in _warnings:
         _warnings.append(text)
         typer.echo(f"warning: {text}", err=True)

@@ -10,6 +10,7 @@ service (a study then reports each ``service_id`` as a day of its own); with
 from __future__ import annotations
 
 import datetime as dt
+import re
 
 import pandas as pd
 
@@ -27,7 +28,7 @@ def service_date(value: object) -> dt.date:
         raise ParameterError("service_date", f"must be a date YYYY-MM-DD, not a time (got {value})")
     if isinstance(value, dt.date):
         return value
-    if isinstance(value, str):
+    if isinstance(value, str) and re.fullmatch(r"\d{4}-\d{2}-\d{2}", value.strip()):
         try:
             return dt.date.fromisoformat(value.strip())
         except ValueError:
@@ -38,6 +39,7 @@ def service_date(value: object) -> dt.date:
 def _dates(values: pd.Series) -> pd.Series:
     """GTFS dates ``YYYYMMDD`` as timestamps (NaT where the cell is not one)."""
     text = values.fillna("").astype(str).str.strip()
+    text = text.where(text.str.fullmatch(r"\d{8}"), "")  # "2014063" is not a date
     return pd.to_datetime(text, format="%Y%m%d", errors="coerce")
 
 
@@ -75,6 +77,13 @@ def services_on(tables: FeedTables, day: dt.date) -> tuple[set[str], list[str]]:
                     "calendar.txt: start_date/end_date not YYYYMMDD or a weekday not 0/1, rows "
                     f"ignored: services {listed(cal.service_id[~ok])}"
                 )
+            backwards = ok & (start > end)
+            if backwards.any():
+                problems.append(
+                    "calendar.txt: start_date after end_date, rows ignored: services "
+                    f"{listed(cal.service_id[backwards])}"
+                )
+                ok &= ~backwards
             on = ok & (flags[DAYS[day.weekday()]] == "1")
             on &= (start <= stamp) & (end >= stamp)  # NaT compares False
             running = set(cal.service_id[on].astype(str))

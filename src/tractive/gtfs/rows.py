@@ -110,9 +110,7 @@ def stop_times(tables: FeedTables, trips: pd.DataFrame, probs: Problems) -> pd.D
     seq = pd.to_numeric(st["stop_sequence"], errors="coerce")
     # two different rows at one stop_sequence of a trip: the order of its stops is not known
     twice = (
-        pd.Series(list(zip(st["trip_id"], seq, strict=True)), index=st.index)
-        .duplicated(keep=False)
-        .to_numpy()
+        st.assign(seq=seq).duplicated(["trip_id", "seq"], keep=False).to_numpy()
         & seq.notna().to_numpy()
     )
     bad = bad_a | bad_d | seq.isna().to_numpy() | twice

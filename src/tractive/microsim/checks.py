@@ -50,24 +50,29 @@ def traces_within_limits(sc: Scenario) -> None:
     want that): a trace under which a vehicle of the class would rise from its entry speed
     above the line's highest speed limit and its vehicle's line speed (by more than
     :data:`TRACE_MARGIN`) within the duration warns (ScenarioWarning; it ran a car at 198 km/h
-    on a 50 km/h line without a word). A platoon enters at t = 0; other
-    demands at any time, so the largest rise over any interval of the trace counts. The speed
-    is piecewise linear in time: its extremes are at the trace's times."""
+    on a 50 km/h line without a word). The speed v(t) = max(0, v(t0) + a·(t − t0)) is
+    followed over the trace's pieces from the entry speed (a vehicle that has stopped starts
+    again from 0): from t = 0 for a platoon, from every trace time for demands that enter later
+    (the worst entry is at one of them); its largest value is at a trace time."""
     v_line = float(sc.route.speed_limits.max())
     for i, c in enumerate(sc.classes):
         if c.law != "trace":
             continue
         top = min(v_line, c.vehicle.line_speed)
+        v0 = float(c.law_record()["entry_speed"])
         cuts = sorted({0.0, sc.duration, *(t for t, _ in c.trace if 0.0 < t < sc.duration)})
-        rise, low, peak, t_peak = 0.0, 0.0, 0.0, 0.0  # integral of a since t = 0, its minimum
-        for t0, t1 in itertools.pairwise(cuts):
-            a = next((a for t, a in reversed(c.trace) if t <= t0), c.trace[0][1])
-            rise += a * (t1 - t0)
-            if rise - low > peak:
-                peak, t_peak = rise - low, t1
-            if sc.demand.kind != "platoon":
-                low = min(low, rise)
-        v = float(c.law_record()["entry_speed"]) + peak
+        pieces = [
+            (t1, t1 - t0, next((a for t, a in reversed(c.trace) if t <= t0), c.trace[0][1]))
+            for t0, t1 in itertools.pairwise(cuts)
+        ]
+        entries = [0] if sc.demand.kind == "platoon" else range(len(pieces))
+        v, t_peak = v0, 0.0
+        for first in entries:
+            u = v0
+            for t1, span, a in pieces[first:]:
+                u = max(0.0, u + a * span)
+                if u > v:
+                    v, t_peak = u, t1
         if v > top + TRACE_MARGIN:
             warnings.warn(
                 f"classes[{i}].trace: class {c.name} is asked for {v * 3.6:.4g} km/h (at t = "
@@ -75,5 +80,5 @@ def traces_within_limits(sc: Scenario) -> None:
                 f"({top * 3.6:.4g} km/h); a trace is followed as given (within the vehicle's "
                 "power), limits or not",
                 ScenarioWarning,
-                stacklevel=5,
+                stacklevel=4,
             )

@@ -218,7 +218,10 @@ def _chunks(trips: list[GtfsTrip | Route], spec: StudyFile, n_cond: int) -> tupl
 
 def _fingerprint(spec: StudyFile, trips: list[GtfsTrip | Route], cond: pd.DataFrame) -> str:
     """A hash of what the results depend on: the study, the trips' routes, the conditions."""
-    h = hashlib.sha256(json.dumps(spec.model_dump(mode="json"), sort_keys=True).encode())
+    dump = spec.model_dump(mode="json")
+    if dump.get("feed") and dump["feed"].get("service_date") is None:
+        del dump["feed"]["service_date"]  # a key added later: the stores before it still match
+    h = hashlib.sha256(json.dumps(dump, sort_keys=True).encode())
     for t in trips:
         r = t.route if isinstance(t, GtfsTrip) else t
         for a in (r.stop_positions, r.dwell_times, r.grades, r.speed_limits):

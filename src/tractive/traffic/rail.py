@@ -258,7 +258,11 @@ them)."""
 def check_signalling_fields(signalling: str, given: Any, names: Any = None) -> None:
     """Refuse an option given for the other signalling, which would be ignored without a word:
     ``given`` the names of the options given (``names`` maps a name to how the caller spells
-    it, e.g. ``--margin``). Raises :class:`~tractive.errors.ParameterError`."""
+    it, e.g. ``--margin``: the error names ``margin``). Raises
+    :class:`~tractive.errors.ParameterError`; an unknown signalling is left to the check that
+    names it."""
+    if signalling not in SIGNALLING_FIELDS:
+        return
     for other, fields in SIGNALLING_FIELDS.items():
         if other == signalling:
             continue
@@ -266,7 +270,8 @@ def check_signalling_fields(signalling: str, given: Any, names: Any = None) -> N
             if name in given:
                 spelt = (names or {}).get(name, name)
                 raise ParameterError(
-                    name, f"{spelt} does not apply to {signalling} signalling; leave it out"
+                    spelt.lstrip("-").replace("-", "_"),
+                    f"{spelt} does not apply to {signalling} signalling; leave it out",
                 )
 
 

@@ -36,7 +36,7 @@ def sim_estimate(spec: Any) -> dict[str, float]:
     with Inputs():
         sc = scenario_of(spec)
     size = estimate_size(sc)
-    steps = sc.duration / sc.dt
+    steps = round(sc.duration / sc.dt)  # a whole number (the duration is rounded to steps)
     updates = size["vehicles"] * steps
     check_work("scenario", updates, L.MAX_SIM_UPDATES, "vehicle-updates (vehicles × steps)")
     check_work("scenario", size["memory_bytes"], L.MAX_SIM_MEMORY, "bytes of memory")

@@ -22,23 +22,44 @@ export async function api(path, body, method, signal) {
     init.headers["Content-Type"] = "application/json";
     init.body = JSON.stringify(body);
   }
-  const r = await fetch(API + path, init);
-  const data = await r.json().catch(() => null);
-  if (!r.ok) throw new ApiError(message(r.status, data));
-  if (init.method === "POST") showWarnings(path.split("?")[0], data && data.warnings);
-  return data;
+  const key = init.method === "POST" ? path.split("?")[0] : null;
+  const gen = key && warningsSent(key);
+  let data = null;
+  try {
+    const r = await fetch(API + path, init);
+    data = await r.json().catch(() => null);
+    if (!r.ok) throw new ApiError(message(r.status, data));
+    return data;
+  } finally {
+    if (key) warningsAnswered(key, gen, data && data.warnings);
+  }
 }
 
-const warned = new Map(); // endpoint -> the warnings of its latest answer
-function showWarnings(path, lines) {
-  // The API's warnings (plausibility, rounded inputs) as the command line prints them, until
-  // the endpoint answers without them.
-  if (lines && lines.length) warned.set(path, lines);
-  else warned.delete(path);
+// The API's warnings (plausibility, rounded inputs) shown above the tabs, as the command line
+// prints them. Per endpoint, the requests sent while another is out (settings A and B of a
+// comparison) are one generation, whose answers' warnings add up; a request sent when none
+// is out starts the next generation, which replaces them when its answers come.
+const warned = new Map(); // endpoint -> { gen, out, lines, shown }
+function warningsSent(key) {
+  const w = warned.get(key) || { gen: 0, out: 0, lines: new Set(), shown: [] };
+  warned.set(key, w);
+  if (w.out === 0) {
+    w.gen += 1;
+    w.lines = new Set();
+  }
+  w.out += 1;
+  return w.gen;
+}
+function warningsAnswered(key, gen, lines) {
+  const w = warned.get(key);
+  w.out -= 1;
+  if (gen !== w.gen) return;
+  for (const line of lines || []) w.lines.add(line);
+  if (w.out === 0) w.shown = [...w.lines]; // the generation is complete
   const box = document.getElementById("page-warnings");
   if (!box) return;
-  const all = [...new Set([...warned.values()].flat())];
-  box.textContent = all.map((w) => `warning: ${w}`).join("\n");
+  const all = [...new Set([...warned.values()].flatMap((x) => (x.out === 0 ? x.shown : [...x.shown, ...x.lines])))];
+  box.textContent = all.map((line) => `warning: ${line}`).join("\n");
   box.hidden = all.length === 0;
 }
 
