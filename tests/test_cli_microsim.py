@@ -255,8 +255,8 @@ def test_a_trace_above_the_line_limit_warns():
     """Found by the fuzz: a trace class followed its acceleration trace to 198 km/h on a 50
     km/h line without a word. A trace is a prescribed a(t) (disturbance experiments may want
     it as given), so it still runs, with a ScenarioWarning giving the speed it asks for: the
-    entry speed plus the largest rise of the integral of a (from t = 0 for a platoon, over any
-    interval for demands that enter later)."""
+    start speed plus the largest rise of the integral of a (from t = 0 at a platoon's initial
+    speed, from any trace time at the entry speed for demands that enter later)."""
     import dataclasses
     import warnings
 
@@ -268,7 +268,7 @@ def test_a_trace_above_the_line_limit_warns():
     v0 = 50 / 3.6
     lead = ms.VehicleClass("lead", "car", law="trace", entry_speed=v0,
                            trace=((0.0, 0.0), (10.0, 1.0), (20.0, 0.0)))  # fmt: skip
-    demand = ms.Demand(kind="platoon", vehicles=2, class_sequence=(0, 1))
+    demand = ms.Demand(kind="platoon", vehicles=2, class_sequence=(0, 1), initial_speed=v0)
     with pytest.warns(ScenarioWarning, match=r"classes\[0\].trace: class lead is asked for 86 "
                       r"km/h \(at t = 20 s\), above .* \(50 km/h\)"):  # fmt: skip
         dataclasses.replace(sc, classes=(lead, sc.classes[0]), demand=demand)
@@ -293,8 +293,7 @@ def test_a_trace_that_stops_and_starts_again_is_counted_from_rest():
     from tractive.errors import ScenarioWarning
 
     sc = dataclasses.replace(ms.load_scenario("car-platoon"), duration=40.0)
-    lead = ms.VehicleClass("lead", "car", law="trace", entry_speed=10.0,
-                           trace=((0.0, -5.0), (10.0, 1.0)))  # fmt: skip
-    demand = ms.Demand(kind="platoon", vehicles=2, class_sequence=(0, 1))
+    lead = ms.VehicleClass("lead", "car", law="trace", trace=((0.0, -5.0), (10.0, 1.0)))
+    demand = ms.Demand(kind="platoon", vehicles=2, class_sequence=(0, 1), initial_speed=10.0)
     with pytest.warns(ScenarioWarning, match=r"asked for 108 km/h \(at t = 40 s\)"):
         dataclasses.replace(sc, classes=(lead, sc.classes[0]), demand=demand)

@@ -51,15 +51,23 @@ def traces_within_limits(sc: Scenario) -> None:
     above the line's highest speed limit and its vehicle's line speed (by more than
     :data:`TRACE_MARGIN`) within the duration warns (ScenarioWarning; it ran a car at 198 km/h
     on a 50 km/h line without a word). The speed v(t) = max(0, v(t0) + a·(t − t0)) is
-    followed over the trace's pieces from the entry speed (a vehicle that has stopped starts
-    again from 0): from t = 0 for a platoon, from every trace time for demands that enter later
-    (the worst entry is at one of them); its largest value is at a trace time."""
+    followed over the trace's pieces (a vehicle that has stopped starts again from 0): from
+    t = 0 at the platoon's initial speed, or from every trace time at the entry speed for
+    demands that enter later (the worst entry is at one of them); its largest value is at a
+    trace time."""
     v_line = float(sc.route.speed_limits.max())
+    v_entry = float(sc.route.speed_limit_at(0.0))
     for i, c in enumerate(sc.classes):
         if c.law != "trace":
             continue
         top = min(v_line, c.vehicle.line_speed)
-        v0 = float(c.law_record()["entry_speed"])
+        # a platoon starts at its initial speed (microsim.build); the others enter at the entry
+        # speed within the vehicle's line speed and the limit at the entry (bookkeeping)
+        v0 = (
+            sc.demand.initial_speed
+            if sc.demand.kind == "platoon"
+            else min(float(c.law_record()["entry_speed"]), c.vehicle.line_speed, v_entry)
+        )
         cuts = sorted({0.0, sc.duration, *(t for t, _ in c.trace if 0.0 < t < sc.duration)})
         pieces = [
             (t1, t1 - t0, next((a for t, a in reversed(c.trace) if t <= t0), c.trace[0][1]))
