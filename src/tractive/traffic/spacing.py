@@ -40,10 +40,13 @@ def _check_positive(name: str, value: ArrayLike, allow_inf: bool = False) -> np.
 
 
 def _check_nonneg(name: str, value: ArrayLike) -> np.ndarray:
-    """>= 0; a reaction time at most MAX_REACTION_TIME."""
-    if name == "reaction_time":
-        return check_range(value, name, low=0.0, high=MAX_REACTION_TIME, unit="s")
+    """>= 0."""
     return check_range(value, name, low=0.0)
+
+
+def _check_reaction_time(value: ArrayLike) -> np.ndarray:
+    """A reaction time TE in [0, MAX_REACTION_TIME] s."""
+    return check_range(value, "reaction_time", low=0.0, high=MAX_REACTION_TIME, unit="s")
 
 
 @quantities("speed", "deceleration", "delay")
@@ -134,7 +137,7 @@ def safe_distance(
     """
     v2 = _check_nonneg("v_follower", v_follower)
     v1 = _check_nonneg("v_leader", v_leader)
-    te = _check_nonneg("reaction_time", reaction_time)
+    te = _check_reaction_time(reaction_time)
     ae = _check_positive("emergency_deceleration", emergency_deceleration)
     af = _check_positive("failure_deceleration", failure_deceleration, allow_inf=True)
     arrays = np.broadcast_arrays(v2, v1, te, ae, af)
@@ -197,7 +200,7 @@ class SpacingPolicy:
     name: str = "policy"
 
     def __post_init__(self) -> None:
-        _check_nonneg("reaction_time", self.reaction_time)
+        _check_reaction_time(self.reaction_time)
         _check_positive("emergency_deceleration", self.emergency_deceleration)
         _check_positive("failure_deceleration", self.failure_deceleration, allow_inf=True)
         _check_nonneg("comfort_time", self.comfort_time)
