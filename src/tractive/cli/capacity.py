@@ -212,7 +212,7 @@ def rail_cmd(
     from tractive.traffic.report import rail_report
 
     _one_signalling(signalling, aspects=aspects, sighting_margin=sighting_margin,
-                    system_delay=system_delay, margin=margin)  # fmt: skip
+                    system_delay=system_delay, safety_margin=margin)  # fmt: skip
     aspects = 3 if aspects is None else aspects
     sighting_margin = LE_TEXT if sighting_margin is None else sighting_margin
     system_delay = CBTC_DELAY_TEXT if system_delay is None else system_delay
@@ -253,7 +253,6 @@ def _one_signalling(signalling: str, **given: Any) -> None:
 
     options = {"aspects": "--aspects", "sighting_margin": "--sighting-margin",
                "system_delay": "--system-delay", "safety_margin": "--margin"}  # fmt: skip
-    given = {"safety_margin" if k == "margin" else k: v for k, v in given.items()}
     check_signalling_fields(signalling, {k for k, v in given.items() if v is not None}, options)
 
 

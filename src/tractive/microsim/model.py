@@ -133,11 +133,6 @@ class VehicleClass:
         _positive("min_gap", self.min_gap, allow_zero=True, unit="m")
         if self.sighting_margin is not None:
             _positive("sighting_margin", self.sighting_margin, allow_zero=True, unit="m")
-            if self.law != "fixed-block":
-                raise ParameterError(
-                    "sighting_margin",
-                    f"is used with law = fixed-block only (got law = {self.law})",
-                )
         _positive("share", self.share)
         if self.entry_speed is not None:
             _positive("entry_speed", self.entry_speed, allow_zero=True, unit="m/s")
@@ -151,10 +146,13 @@ class VehicleClass:
             raise ParameterError(
                 "comfort_time", "needs comfort_deceleration (the comfort term uses both)"
             )
-        if self.automatic_brake and self.law != "fixed-block":
-            raise ParameterError(
-                "automatic_brake", f"is used with law = fixed-block only (got law = {self.law})"
-            )
+        train_only = {"sighting_margin": self.sighting_margin is not None,
+                      "automatic_brake": self.automatic_brake}  # fmt: skip
+        for name, given in train_only.items():
+            if given and self.law != "fixed-block":
+                raise ParameterError(
+                    name, f"is used with law = fixed-block only (got law = {self.law})"
+                )
         if self.law == "trace":
             if not self.trace:
                 raise ParameterError("trace", "a trace class needs ((t0, a0), (t1, a1), ...)")
