@@ -292,9 +292,40 @@ def test_plots_write_non_empty_png_files(tmp_path):
 
 def test_a_mean_count_beyond_exact_integers_is_refused():
     """Found by a fuzz: ``tractive queue --flow 1e30veh/h --target 0.05`` hung (the buffer
-    search's bisection cannot split floats of 1e30); the mean count λ·TR is now at most 1e12."""
+    search's bisection cannot split floats of 1e30); the mean count λ·TR is now at most 1e6
+    (where the Poisson tail is still accurate, see the next test)."""
     from tractive.traffic.arrivals import MAX_MEAN_COUNT, required_buffer
 
-    with pytest.raises(ParameterError, match=r"red_time: the mean count .* <= 1e\+12"):
+    with pytest.raises(ParameterError, match=r"red_time: the mean count .* <= 1e\+06"):
         required_buffer(1e30 / 3600.0, 30.0, 0.05)
-    assert required_buffer(MAX_MEAN_COUNT / 30.0, 30.0, 0.05) > MAX_MEAN_COUNT
+    with pytest.raises(ParameterError, match=r"red_time: the mean count"):
+        required_buffer(1.2e10 / 3600.0, 30.0, 1e-9)  # λTR = 1e8: the tail was 29 % low
+    assert required_buffer(MAX_MEAN_COUNT, 1.0, 0.05) > MAX_MEAN_COUNT
+
+
+def _tail_by_sum(k: int, mu: float) -> float:
+    """P(n > k) of Poisson(mu) summed term by term in log space (an independent reference)."""
+    total, j = 0.0, k + 1
+    log_p = j * math.log(mu) - mu - math.lgamma(j + 1)
+    while True:
+        term = math.exp(log_p)
+        total += term
+        if term < total * 1e-17:
+            return total
+        j += 1
+        log_p += math.log(mu) - math.log(j)
+
+
+@pytest.mark.parametrize("mu", [1e3, 1e5, 1e6])
+@pytest.mark.parametrize("z", [0.0, 3.0, 6.0, 8.0])
+def test_overflow_probability_agrees_with_the_summed_tail_up_to_the_largest_mean(mu, z):
+    """Validation against the Poisson tail summed term by term (log space): the survival
+    function is accurate to 1e-6 up to MAX_MEAN_COUNT, also 6-8 standard deviations above the
+    mean (found by an audit: at λTR = 1e12 the required buffer came out 785,000 vehicles
+    short, the true overflow probability 1e-7 against the 1e-9 asked for)."""
+    from tractive.traffic.arrivals import MAX_MEAN_COUNT, overflow_probability
+
+    assert mu <= MAX_MEAN_COUNT
+    k = int(mu + z * math.sqrt(mu))
+    got = float(overflow_probability(mu, 1.0, k))
+    assert got == pytest.approx(_tail_by_sum(k, mu), rel=1e-6)

@@ -147,3 +147,51 @@ def test_gentle_leader_flow_uses_the_exact_worst_case_gap():
     assert np.all(np.diff(C.min_spacing_flow(v, 1.0, 3.0, 2.0, 4.5)) > 0)
     cap = C.min_spacing_capacity(1.0, 3.0, 2.0, 4.5, line_speed=20.0)
     assert cap.at_line_speed and cap.capacity_per_hour == pytest.approx(9600.0)
+
+
+def test_moving_block_optimum_agrees_with_a_numerical_maximum():
+    """Q(v) = v/(TE·v + v²/(2aE) + M + LT) maximised numerically (scipy) against the closed
+    form v = √(2aE(M + LT)), Q = 1/(TE + 2√((M + LT)/(2aE))). Found by an audit: the
+    moving-block report gave the fixed-block optimum (129.6 trains/h below its own 217)."""
+    from scipy.optimize import minimize_scalar
+
+    from tractive.traffic.rail import moving_block_headway, moving_block_optimum
+    from tractive.traffic.report import rail_report
+
+    ae, lt, te, m = 1.4, 120.0, 1.0, 50.0
+    opt = moving_block_optimum(ae, lt, te, m)
+    num = minimize_scalar(lambda v: moving_block_headway(v, ae, lt, te, m), bounds=(1, 100),
+                          method="bounded", options={"xatol": 1e-9})  # fmt: skip
+    assert opt.critical_speed == pytest.approx(num.x, rel=1e-5)
+    assert opt.capacity == pytest.approx(1.0 / num.fun, rel=1e-9)
+    r = rail_report(22.22, ae, lt, signalling="moving-block", aspects=3, sighting_margin=150.0,
+                    system_delay=te, safety_margin=m)  # fmt: skip
+    assert r["optimum_capacity_trains_per_h"] >= r["capacity_trains_per_h"]
+    assert r["optimum_capacity_trains_per_h"] == pytest.approx(opt.capacity * 3600)
+
+
+@pytest.mark.parametrize(
+    ("call", "field"),
+    [
+        (lambda R: R.rail_line_capacity(22.22, -5, 120, signalling="moving-block", dwell_time=30),
+         "emergency_deceleration"),
+        (lambda R: R.rail_line_capacity(22.22, 0, 120, signalling="moving-block"),
+         "emergency_deceleration"),
+        (lambda R: R.rail_line_capacity(22.22, 1.4, -100, signalling="moving-block"),
+         "train_length"),
+        (lambda R: R.moving_block_headway(20, 1.4, 120, -5, -500), "system_delay"),
+        (lambda R: R.station_headway(30, -120, 1, 300), "train_length"),
+        (lambda R: R.block_length(-20, 1.4), "line_speed"),
+        (lambda R: R.fixed_block_optimum(1.4, 120, 150, 2), "aspects"),
+        (lambda R: R.fixed_block_optimum(-1.4, 120), "emergency_deceleration"),
+        (lambda R: R.rail_speed_grid(20, 1.4, 120, aspect=10), "aspect"),
+    ],
+)  # fmt: skip
+def test_rail_inputs_out_of_range_are_refused(call, field):
+    """Found by an audit: a negative deceleration gave 76.8 trains/h, a negative train length
+    538, a negative delay a negative headway, two aspects a ZeroDivisionError and a misspelt
+    option was ignored."""
+    from tractive.traffic import rail as R
+
+    with pytest.raises(ParameterError, match=rf"^{field}:"):
+        call(R)

@@ -231,10 +231,13 @@ def test_los_density_round_trip(km):
 @fast
 @given(ratio=st.floats(0.0, 1.5), vf=speeds)
 def test_los_speed_ratio_round_trip(ratio, vf):
-    """speed → letter → ratio range contains v/VF (low <= r < high)."""
+    """speed → letter → ratio range contains v/VF (low <= r < high), the ratio to 12 digits
+    (:func:`los.speed_ratio`: a ratio at a bound within rounding is at the bound)."""
     v = ratio * vf
     low, high = los.speed_ratio_range(str(los.los_from_speed_ratio(v, vf)))
-    assert low <= v / vf < high
+    r = float(los.speed_ratio(v, vf))
+    assert low <= r < high
+    assert r == pytest.approx(v / vf, rel=1e-11, abs=1e-300)
 
 
 def test_los_table_comes_from_the_data_file():
@@ -309,3 +312,16 @@ def test_plots_write_non_empty_pngs(tmp_path):
     for p in paths:
         assert p.stat().st_size > 10_000
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize(
+    ("speed", "free", "los"),
+    [("20 km/h", "50 km/h", "D"), ("27 km/h", "30 km/h", "A"), ("63 km/h", "70 km/h", "A"),
+     ("12 km/h", "30 km/h", "D"), ("9.9 km/h", "30 km/h", "E"), ("12 km/h", "50 km/h", "F")],
+)  # fmt: skip
+def test_a_speed_ratio_at_a_bound_belongs_to_the_better_level(speed, free, los):
+    """Tab. 2.6, a bound belongs to the better level: 20/50 = 0.4 is D. Found by an audit: the
+    speeds converted to m/s one by one gave 0.39999999999999997, hence E."""
+    from tractive.traffic.los import los_from_speed_ratio
+
+    assert str(los_from_speed_ratio(speed, free)) == los

@@ -20,6 +20,11 @@ _spec.loader.exec_module(golden)
 
 FROZEN = sorted(p.stem for p in golden.HERE.glob("*.parquet"))
 
+PHASES = ("accelerate", "cruise", "coast", "brake", "dwell")
+RENAMED = {f"{ph}_brake_energy_kwh": f"{ph}_braking_energy_kwh" for ph in PHASES}
+"""Summary keys renamed since the fixtures were frozen (same values): the per-phase braking
+work at the wheel (friction + electric) had the name of the friction brakes' WB."""
+
 
 @pytest.fixture(scope="module")
 def outputs() -> dict[str, pd.DataFrame]:
@@ -53,6 +58,7 @@ def test_outputs_agree_with_the_frozen_ones(name, outputs) -> None:
     old = pd.read_parquet(golden.HERE / f"{name}.parquet")
     new = outputs[name]
     if name.endswith("-summary"):  # every frozen key still there, with its value
+        old = old.assign(key=old["key"].replace(RENAMED))
         merged = old.merge(new, on="key", how="left", suffixes=("_old", "_new"))
         gone = merged["value_new"].isna() & merged["value_old"].notna()
         assert not gone.any(), f"{name}: keys gone: {merged['key'][gone].tolist()}"

@@ -1,5 +1,7 @@
 """Routes: TOML and CSV loaders, validation with file/line/field, queries."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -225,3 +227,92 @@ def test_null_in_an_inline_route_is_refused(key, entry, field):
     with pytest.raises(ParameterError, match=r"must be a quantity in .* \(got null\)") as exc:
         Route.from_dict(data)
     assert exc.value.field == field
+
+
+_BASE = dict(
+    length=1000.0, grade_positions=[0.0], grades=[0.0], limit_positions=[0.0],
+    speed_limits=[10.0], stop_positions=[0.0, 1000.0], dwell_times=[0.0, 0.0],
+)  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("change", "field"),
+    [
+        ({"stop_positions": [0.0, np.nan, 1000.0], "dwell_times": [0, 30, 0]}, "stops[1].position"),
+        ({"limit_positions": [0.0, np.nan], "speed_limits": [10.0, 5.0]}, "speed_limits[1].from"),
+        ({"grade_positions": [0.0, np.nan], "grades": [0.0, 0.05]}, "grades[1].from"),
+        ({"curve_positions": [np.nan], "curve_radii": [300.0]}, "curves[0].from"),
+    ],
+)
+def test_a_nan_position_is_refused(change, field):
+    """Found by an audit: a NaN position in the constructor dropped its stop (and its dwell),
+    limit, grade or curve without a word (files refused it already)."""
+    with pytest.raises(ParameterError, match=rf"^{re.escape(field)}: must be a finite position"):
+        Route(**{**_BASE, **change})
+
+
+def test_the_constructor_takes_quantities():
+    """units.md: constructors accept quantities as text (``Route(length="1 km")`` was a
+    TypeError from numpy)."""
+    rt = Route(
+        **{
+            **_BASE,
+            "length": "1 km",
+            "speed_limits": ["36 km/h"],
+            "stop_positions": ["0 m", "1 km"],
+        }
+    )
+    assert rt.length == 1000.0
+    assert rt.speed_limits[0] == pytest.approx(10.0)
+    assert rt.stop_positions.tolist() == [0.0, 1000.0]
+    with pytest.raises(ParameterError, match=r"^length: cannot read 'abc'"):
+        Route(**{**_BASE, "length": "abc"})
+    with pytest.raises(ParameterError, match=r"^dwell_times: must be numbers"):
+        Route(**{**_BASE, "dwell_times": [0.0, {}]})
+
+
+def test_a_route_shorter_than_a_metre_is_refused():
+    """A 1 mm route was driven 6.7 mm (within the 0.5 m stop tolerance), per-km figures of it."""
+    with pytest.raises(ParameterError, match=r"^length: must be finite and >= 1 m \(got 0.001 m\)"):
+        Route.simple(0.001)
+    assert Route.simple(1.0).length == 1.0
+
+
+def test_stop_and_segment_errors_name_the_item_and_the_value():
+    with pytest.raises(ParameterError, match=r"^stops\[1\]\.position: .*\(got 1200 m\)"):
+        Route(**{**_BASE, "stop_positions": [0.0, 1200.0]})
+    with pytest.raises(
+        ParameterError, match=r"^speed_limits\[1\]\.from: .*length 1000 m \(got 1500 m\)"
+    ):
+        Route(**{**_BASE, "limit_positions": [0.0, 1500.0], "speed_limits": [10.0, 5.0]})
+
+
+def test_an_elevation_profile_must_reach_the_end(tmp_path):
+    """Found by an audit: a profile ending at 1000 m on a 2000 m route extended its last slope
+    (a 40 m rise where the profile gives 20 m); now the last point must be at the end."""
+    p = tmp_path / "short.toml"
+    p.write_text(
+        'length = "2 km"\n[[stops]]\nposition = "0 m"\n[[stops]]\nposition = "2 km"\n'
+        '[[elevation]]\nposition = "0 m"\nheight = "100 m"\n'
+        '[[elevation]]\nposition = "1 km"\nheight = "120 m"\n'
+    )
+    with pytest.raises(
+        ParameterError, match=r"elevation\[1\]\.position: the last point must be at the end"
+    ):
+        Route.from_toml(p)
+    p.write_text(p.read_text() + '[[elevation]]\nposition = "2 km"\nheight = "120 m"\n')
+    assert Route.from_toml(p).elevation_at(2000.0) == pytest.approx(20.0)
+
+
+def test_summary_gives_the_net_change_and_the_climb_and_descent():
+    """``elevation_gain_m`` was the net change of height (2.24 m on demo-urban's ±6 % hills):
+    now ``elevation_change_m`` with ``total_climb_m`` and ``total_descent_m`` summed over the
+    grade segments (independent: the rises from the segment lengths and grades)."""
+    rt = load_route("demo-urban")
+    s = rt.summary()
+    seg = np.diff(np.append(rt.grade_positions, rt.length))
+    rise = seg * np.sin(np.arctan(rt.grades))
+    assert s["total_climb_m"] == pytest.approx(rise[rise > 0].sum(), rel=1e-12)
+    assert s["total_descent_m"] == pytest.approx(-rise[rise < 0].sum(), rel=1e-12)
+    assert s["elevation_change_m"] == pytest.approx(s["total_climb_m"] - s["total_descent_m"])
+    assert s["total_climb_m"] > 50.0 and "elevation_gain_m" not in s

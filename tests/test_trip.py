@@ -88,9 +88,17 @@ def test_phase_totals_sum_to_trip_totals(demo: T.Trip) -> None:
     assert ph["traction_energy_kwh"].sum() == pytest.approx(kwh(lg.traction_energy), rel=1e-12)
     assert ph["motor_energy_kwh"].sum() == pytest.approx(kwh(lg.motor_energy), rel=1e-12)
     assert ph["friction_energy_kwh"].sum() == pytest.approx(kwh(lg.friction_energy), rel=1e-12)
-    assert ph["brake_energy_kwh"].sum() == pytest.approx(
+    # the braking work at the wheel, friction and electric (the summary's brake_energy_kwh is
+    # the friction brakes' alone: one name had both meanings)
+    assert ph["braking_energy_kwh"].sum() == pytest.approx(
         kwh(lg.brake_energy + lg.electric_brake_energy), rel=1e-12
     )
+    assert "brake_energy_kwh" not in ph
+    s = demo.summary()
+    assert sum(s[f"{p}_braking_energy_kwh"] for p in ph["phase"]) == pytest.approx(
+        kwh(lg.brake_energy + lg.electric_brake_energy), rel=1e-12
+    )
+    assert s["brake_energy_kwh"] == pytest.approx(kwh(lg.brake_energy), rel=1e-12)
     assert ph["auxiliary_energy_kwh"].sum() == pytest.approx(kwh(lg.auxiliary_energy), rel=1e-12)
     # the vehicle does not move while dwelling; dwell time = sum of the route's dwell times
     dwell = ph.set_index("phase").loc["dwell"]
@@ -551,3 +559,79 @@ def test_trip_whose_step_budget_runs_out_is_a_timeout() -> None:
     assert trip.status == "timeout" and trip.distance < rt.length
     df = T.simulate_many(weak, rt, 0.1, max_power=np.array([1e-6, 150e3]))
     assert list(df["status"]) == ["timeout", "ok"]
+
+
+def _ideal() -> T.Vehicle:
+    """No resistances, aF 1, aS 0.5, aE 3 m/s², VL 20 m/s (hand calculations below)."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the power per mass is far beyond a road vehicle's
+        return T.Vehicle(
+            name="ideal", empty_mass=10000, max_power=1e8, line_speed=20.0,
+            rolling_coefficient=0, drag_coefficient=0, frontal_area=0, rotating_mass_factor=0,
+            comfort_acceleration=1.0, service_deceleration=0.5, emergency_deceleration=3.0,
+            comfort_jerk=50, transmission_efficiency=1.0, regeneration_share=0.0,
+        )  # fmt: skip
+
+
+def test_initial_speed_is_checked_by_simulate_many_and_against_the_first_limit():
+    """Found by an audit: ``simulate_many`` took any initial speed (-1 m/s ran "ok", 30 m/s
+    above VL reached 108 km/h), and a start above the limit at 0 m braked to it at service
+    rate, 375 m over the limit, with status "ok"."""
+    veh = _ideal()
+    rt = T.Route.simple(2000.0)
+    for v0 in (-1.0, 30.0, float("nan")):
+        with pytest.raises(T.ParameterError, match=r"^initial_speed: must be in \[0, 20\] m/s"):
+            T.simulate_many(veh, rt, dt=0.1, initial_speed=v0)
+    slow = T.Route.simple(2000.0, speed_limit=5.0)
+    with pytest.raises(T.ParameterError, match=r"in \[0, 5\] m/s, the speed limit at 0 m"):
+        T.simulate(veh, slow, dt=0.1, initial_speed=20.0)
+    assert T.simulate_many(veh, rt, dt=0.1, initial_speed=10.0)["status"].tolist() == ["ok"]
+
+
+def test_a_limit_closer_than_the_vehicle_can_brake_for_ends_over_limit():
+    """Hand calculation: from 20 m/s to a 5 m/s limit 50 m ahead needs (20² − 5²)/(2·3) =
+    62.5 m even at the emergency deceleration; braking at 3 m/s² over 50 m leaves
+    √(20² − 2·3·50) = 10 m/s, 5 m/s over the limit. The run said "ok"."""
+    veh = _ideal()
+    rt = T.Route(length=2000.0, grade_positions=[0.0], grades=[0.0],
+                 limit_positions=[0.0, 50.0], speed_limits=[20.0, 5.0],
+                 stop_positions=[0.0, 2000.0], dwell_times=[0.0, 0.0])  # fmt: skip
+    for trip in (T.simulate(veh, rt, dt=0.01, initial_speed=20.0),):
+        assert trip.status == "over limit"
+        over = trip.summary()["max_overspeed_kmh"] / 3.6
+        assert over == pytest.approx(np.sqrt(20.0**2 - 2 * 3.0 * 50.0) - 5.0, rel=0.02)
+    batch = T.simulate_many(veh, rt, dt=0.01, initial_speed=20.0)
+    assert batch["status"].tolist() == ["over limit"]
+    assert T.simulate("electric-bus", "demo-urban").summary()["max_overspeed_kmh"] == 0.0
+
+
+def test_max_time_holds_within_a_dwell():
+    """A 1000 s dwell with max_time 100 s ran to 1080 s (status timeout); the last stop's dwell
+    cut by max_time ended "ok" with a running time short of the dwell."""
+    veh = _ideal()
+    mid = T.Route(length=2000.0, grade_positions=[0.0], grades=[0.0], limit_positions=[0.0],
+                  speed_limits=[20.0], stop_positions=[0.0, 1000.0, 2000.0],
+                  dwell_times=[0.0, 1000.0, 0.0])  # fmt: skip
+    trip = T.simulate(veh, mid, dt=0.1, max_time=100.0)
+    assert trip.status == "timeout" and trip.running_time <= 100.0 + 0.1
+    row = T.simulate_many([veh], mid, dt=0.1, options=T.DriverOptions(max_time=100.0)).iloc[0]
+    assert row["status"] == "timeout" and row["running_time_s"] <= 100.0 + 1e-9
+    end = T.Route.simple(2000.0, dwell=1000.0)
+    assert T.simulate(veh, end, dt=0.1, max_time=200.0).status == "timeout"
+    assert T.simulate(veh, end, dt=0.1).status == "ok"
+
+
+def test_the_summary_file_is_strict_json(tmp_path):
+    """``Trip.write`` wrote NaN (a vehicle without passengers: per passenger-km) that strict
+    parsers refuse; it is null, as in ``--json``."""
+    trip = T.simulate(_ideal(), T.Route.simple(500.0), dt=0.1)
+    paths = trip.write(str(tmp_path))
+    text = Path(next(p for p in paths if p.endswith("_summary.json"))).read_text()
+
+    def refuse(name: str) -> None:
+        raise ValueError(name)
+
+    data = json.loads(text, parse_constant=refuse)
+    assert data["tank_energy_kwh_per_pkm"] is None

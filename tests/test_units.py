@@ -239,3 +239,47 @@ def test_cached_unit_registry_converts_as_the_parsed_one(tmp_path, monkeypatch):
     assert convert(str(tmp_path / "cache")) == plain  # reads it
     (tmp_path / "file").write_text("not a folder")
     assert convert(str(tmp_path / "file")) == plain
+
+
+@pytest.mark.parametrize(
+    ("text", "why"),
+    [
+        ("2 3", "one number and a unit"),  # pint multiplied: 6
+        ("2*3", "one number and a unit"),
+        ("12/2", "one number and a unit"),  # 6
+        ("2;3", "one number and a unit"),
+        ("2,5", "decimal point"),  # read as 25
+        ("1,000", "decimal point"),
+        ("1:20", "one number and a unit"),  # 20
+        ("2 %%", "stand alone"),  # 0.02 %
+        ("85 % kW", "stand alone"),  # 0.85 kW
+        ("1.3 t 2", "one number and a unit"),  # 2.6 t
+        ("15 kWh/100km", "one number and a unit"),  # pint: (kWh/100)·km
+        ("km/h", "no number"),
+    ],
+)
+def test_a_quantity_pint_would_misread_is_refused(text, why):
+    """Found by an audit: pint reads a second number as a factor, a decimal comma as nothing
+    and ``%`` beside another unit as 0.01: ``--grade "2,5"`` ran at 25 %, ``"2 3"`` at 6 %."""
+    with pytest.raises(ParameterError, match=why):
+        parse_quantity(text, "dimensionless" if "W" not in text and " t" not in text else "W", "x")
+
+
+@pytest.mark.parametrize(
+    ("text", "unit", "si"),
+    [
+        ("50 km/h", "m/s", 50 / 3.6),
+        ("5 %", "dimensionless", 0.05),
+        ("600/h", "1/s", 1 / 6),
+        ("3 ‰", "dimensionless", 0.003),
+        ("0.5 m/s^2", "m/s**2", 0.5),
+        ("2.2 m²", "m**2", 2.2),
+        ("1e5 W", "W", 1e5),
+        ("−5 %", "dimensionless", -0.05),
+        ("12 1/s", "1/s", 12.0),
+        ("0.3984 N*s^2/m^2", "N*s**2/m**2", 0.3984),
+        ("1 lbf/mph**2", "N*s**2/m**2", 22.25838),
+    ],
+)
+def test_the_usual_forms_still_read(text, unit, si):
+    assert parse_quantity(text, unit, "x") == pytest.approx(si, rel=1e-6)

@@ -77,10 +77,45 @@ def _unit_text(unit: str) -> str:
     return unit.replace("**2", "²").replace("**3", "³").replace("^2", "²").replace("^3", "³")
 
 
+_NUMBER = re.compile(r"\s*[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?")
+_EXPONENT = re.compile(r"(?:\^|\*\*)\s*[+-]?\d+(?:\.\d+)?")
+_PER = re.compile(r"^1\s*/")
+
+
+class FormError(ValueError):
+    """A quantity written in a form that pint would read as another value: a second number
+    (``"2 3"``, ``"12/2"``, ``"2*3"``: pint multiplies or divides them), a decimal comma
+    (``"2,5"``, read as 25), a ratio (``"1:20"``), ``%`` beside another unit (``"85 % kW"``
+    = 0.85 kW, ``"2 %%"``), or no number at all."""
+
+
+def _check_form(text: str) -> None:
+    """Raise :class:`FormError` unless ``text`` is one number and a unit: the unit may carry
+    exponents (``m/s^2``, ``m**2``) and start with ``1/`` (``12 1/s``), nothing else with a
+    digit (pint reads ``kWh/100km`` as (kWh/100)·km); ``%`` and ``‰`` stand alone."""
+    if "," in text:
+        raise FormError("use a decimal point, not a comma (and no thousands separator)")
+    m = _NUMBER.match(text)
+    if m is None:
+        raise FormError("it starts with no number")
+    rest = text[m.end() :].strip()
+    if rest == "1":  # pint's unit of a ratio ("1 1": the factor of the unit "1")
+        return
+    if any(c in rest for c in ";:=[]{}"):
+        raise FormError("one number and a unit are expected")
+    if ("%" in rest or "‰" in rest) and rest not in ("%", "‰"):
+        raise FormError("'%' and '‰' stand alone after the number")
+    if re.search(r"\d", _EXPONENT.sub("", _PER.sub("/", rest))):
+        raise FormError("one number and a unit are expected (a second number would be "
+                        "multiplied in)")  # fmt: skip
+
+
 @lru_cache(maxsize=4096)
 def _parse_text(text: str, unit: str, bare_unit: str) -> tuple[float, str]:
     """(value in ``unit``, the unit the text was given in) of a quantity written as text."""
     ureg = registry()
+    text = text.replace("\u2212", "-")  # a typographic minus
+    _check_form(text)
     cleaned = text.strip().replace("‰", " permille").replace("²", "**2").replace("³", "**3")
     if not cleaned:
         raise ValueError("empty")
@@ -116,6 +151,33 @@ def _from_pint(value: Any, unit: str) -> tuple[float | np.ndarray, str]:
     q = value if value._REGISTRY is ureg else ureg.Quantity(value.magnitude, str(value.units))
     mag = q.to(unit).magnitude
     return (np.asarray(mag, dtype=float) if np.ndim(mag) else float(mag)), f"{q.units:~C}"
+
+
+def _text_value(value: str, unit: str, bare: str, field: str, where: str | None,
+                expected: str) -> float:  # fmt: skip
+    """:func:`parse_quantity` of a text: the value in ``unit``, or a ParameterError saying
+    why it cannot be read (an angle, the wrong dimension, a form pint would misread)."""
+    example = f"12 {_unit_text(bare)}".strip()
+    try:
+        return _parse_text(value, unit, bare)[0]
+    except AngleError:
+        raise ParameterError(
+            field,
+            f"{value!r} is an angle; give a ratio (a grade as rise over run: '5 %' or tan(angle))",
+            where,
+        ) from None
+    except pint.DimensionalityError:
+        raise ParameterError(
+            field, f"{value!r} has the wrong dimension; expected {expected}", where
+        ) from None
+    except FormError as exc:
+        raise ParameterError(
+            field, f"cannot read {value!r} as {expected}: {exc} (e.g. '{example}')", where
+        ) from None
+    except Exception:
+        raise ParameterError(
+            field, f"cannot read {value!r} as {expected} (e.g. '{example}')", where
+        ) from None
 
 
 # Look-alike signature (duplicate check) of plots.capacity.plot_rail_capacity: unrelated.
@@ -173,24 +235,7 @@ def parse_quantity(
     elif isinstance(value, str):
         if value.strip().lower() in ("inf", "+inf", "infinity", "∞") and allow_inf:
             return math.inf
-        try:
-            out, _ = _parse_text(value, unit, bare)
-        except AngleError:
-            raise ParameterError(
-                field,
-                f"{value!r} is an angle; give a ratio (a grade as rise over run: '5 %' or "
-                "tan(angle))",
-                where,
-            ) from None
-        except pint.DimensionalityError:
-            raise ParameterError(
-                field, f"{value!r} has the wrong dimension; expected {expected}", where
-            ) from None
-        except Exception:
-            example = f"12 {_unit_text(bare)}".strip()
-            raise ParameterError(
-                field, f"cannot read {value!r} as {expected} (e.g. '{example}')", where
-            ) from None
+        out = _text_value(value, unit, bare, field, where, expected)
     else:
         raise ParameterError(field, f"expected {expected}, got {value!r}", where)
     if math.isnan(out) or (math.isinf(out) and not allow_inf):

@@ -19,6 +19,7 @@ from rich.table import Table
 
 from tractive._progress import terminal_bar
 from tractive.errors import ParameterError, TractiveError
+from tractive.io.jsonable import jsonable
 
 app = typer.Typer(
     name="tractive",
@@ -69,19 +70,6 @@ WindOpt = Annotated[
 JsonOpt = Annotated[
     bool, typer.Option("--json", help="Print machine-readable JSON instead of tables.")
 ]
-
-
-def clean(obj: Any) -> Any:
-    """Make a result JSON-safe (NaN/inf -> None, numpy scalars -> float)."""
-    if isinstance(obj, dict):
-        return {str(k): clean(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [clean(v) for v in obj]
-    if hasattr(obj, "item") and not isinstance(obj, str):
-        obj = obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
 
 
 EXIT_OK = 0
@@ -191,7 +179,7 @@ def emit_json(obj: Any) -> None:
     """Print ``obj`` as JSON on stdout (with the warnings shown during the command, if any)."""
     if _warnings and isinstance(obj, dict):
         obj = {**obj, "warnings": list(_warnings)}
-    typer.echo(json.dumps(clean(obj), indent=2))
+    typer.echo(json.dumps(jsonable(obj), indent=2))
 
 
 def report_error(field: str | None, message: str, kind: str) -> None:
@@ -325,7 +313,7 @@ ROW_LABELS: dict[str, tuple[str, str]] = {
     "capacity_trains_per_h": ("capacity", "trains/h"),
     "capacity_pax_per_h": ("passenger capacity", "pphpd"),
     "limited_by": ("limited by", ""),
-    "optimum_line_speed_kmh": ("fixed-block optimum line speed", "km/h"),
+    "optimum_line_speed_kmh": ("open-line optimum line speed", "km/h"),
     "optimum_capacity_trains_per_h": ("capacity at the optimum (open line)", "trains/h"),
     # tractive queue
     "flow_veh_per_h": ("arrival flow", "veh/h"),

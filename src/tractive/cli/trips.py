@@ -50,7 +50,7 @@ PHASE_COLUMNS = [
     ("traction_energy_kwh", "WT [kWh]"),
     ("motor_energy_kwh", "WM [kWh]"),
     ("friction_energy_kwh", "WR [kWh]"),
-    ("brake_energy_kwh", "brakes [kWh]"),
+    ("braking_energy_kwh", "WB+WEB [kWh]"),
     ("auxiliary_energy_kwh", "Waux [kWh]"),
 ]
 

@@ -21,7 +21,7 @@ from tractive.drive.options import DriverOptions, check_dt
 from tractive.drive.result import STATUSES, Trip, chain_for, kernel_ledger
 from tractive.drive.route import Route, load_route
 from tractive.drive.route_kernel import route_many
-from tractive.drive.trip import follow_cycle, time_out_unfinished
+from tractive.drive.trip import check_initial_speed, follow_cycle, time_out_unfinished
 from tractive.errors import ParameterError
 from tractive.physics import records as R
 from tractive.physics.adhesion import ADHESION_KEYS
@@ -168,7 +168,8 @@ def simulate_many(
     vr = R.pack_vehicles(fields, n, vs)
     line = R.pack_route(rt)
     drv = R.pack_driver(opts)
-    runs, leds, accs = R.new_runs(n, float(initial_speed), vr.params)
+    v0 = check_initial_speed(initial_speed, float(np.min(vr.params["vl"])), rt)
+    runs, leds, accs = R.new_runs(n, v0, vr.params)
     max_steps = int(opts.max_time / dt) + 10
     step = n if progress is False else max(1, -(-n // 20))
     with _ticker(progress, "variants", n) as tick:

@@ -3,7 +3,7 @@ speed and the preset lists into the keys of ``tractive ... --json`` and of the w
 (:mod:`tractive.web`), so that both print the same names (``<quantity>_<unit>``, see
 ``docs/units.md``) and the same numbers.
 
-Values may be NaN or numpy scalars: the edges make them JSON-safe (``cli.common.clean``).
+Values may be NaN or numpy scalars: the edges make them JSON-safe (``io.jsonable.jsonable``).
 """
 
 from __future__ import annotations
@@ -81,6 +81,11 @@ def status_line(summary: dict[str, Any]) -> str:
             f"missed {summary.get('trace_missed_samples', '?')} samples, largest speed deficit "
             f"{_num(summary.get('max_speed_deficit_kmh'))} km/h, "
             f"{_num(summary.get('distance_short_m'))} m short"
+        )
+    if status == "over limit":
+        return (
+            f"above a speed limit by up to {_num(summary.get('max_overspeed_kmh'))} km/h: a "
+            "lower limit closer than the vehicle can brake for"
         )
     short = _num(summary.get("distance_short_m"))
     return f"the run did not end as planned ({status}, {short} m short)"
@@ -180,10 +185,13 @@ def preset_rows(kind: str) -> list[dict[str, Any]]:
             for n in preset_names()
         ]
     if kind == "routes":
-        return [
-            {**(r := route_preset(n)).summary(), "description": r.description}
-            for n in route_names()
-        ]
+        overview = ("elevation_change_m", "total_descent_m")  # Route.summary() has them
+        rows = []
+        for n in route_names():
+            r = route_preset(n)
+            row = {k: v for k, v in r.summary().items() if k not in overview}
+            rows.append({**row, "description": r.description})
+        return rows
     if kind == "cycles":
         return [
             {"name": n, "duration_s": (c := cycle_preset(n)).duration, "distance_m": c.distance}

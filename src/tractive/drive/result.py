@@ -30,7 +30,7 @@ from tractive.physics.vehicle import Vehicle
 Scheme = Literal["exact", "euler"]
 
 
-STATUSES = ("ok", "stalled", "timeout", "overran stop", "trace-missed")
+STATUSES = ("ok", "stalled", "timeout", "overran stop", "trace-missed", "over limit")
 """Trip statuses, in the order of the kernel's status codes (``records.STATUS_*``):
 
 * ``ok``: the route was driven to its end (every stop within 0.5 m), or every step of the
@@ -41,6 +41,9 @@ STATUSES = ("ok", "stalled", "timeout", "overran stop", "trace-missed")
   ``raise_on_stall=False``); ``distance_short_m`` says how far from the end it stopped;
 * ``timeout`` (route): the end was not reached within ``max_time``;
 * ``overran stop`` (route): the vehicle stopped more than 0.5 m beyond a stop;
+* ``over limit`` (route): the vehicle was above a speed limit by more than
+  ``records.OVERSPEED_TOL`` (0.36 km/h) where it starts: a lower limit closer than the vehicle
+  can brake for even at its emergency deceleration; ``max_overspeed_kmh`` says by how much;
 * ``trace-missed`` (cycle): the vehicle could not follow the trace (traction, power or brake
   limit) in ``trace_missed_samples`` steps; ``max_speed_deficit_mps`` is the largest trace
   speed − vehicle speed, ``distance_short_m`` the cycle's distance not covered.
@@ -152,8 +155,8 @@ class Trip:
 
     @property
     def status(self) -> str:
-        """``ok``, ``stalled``, ``timeout``, ``overran stop`` (routes) or ``trace-missed``
-        (cycles); see :data:`STATUSES`."""
+        """``ok``, ``stalled``, ``timeout``, ``overran stop``, ``over limit`` (routes) or
+        ``trace-missed`` (cycles); see :data:`STATUSES`."""
         return STATUSES[int(self.run["status"][0])]
 
     @property
@@ -276,7 +279,8 @@ class Trip:
         (``accelerate_time_s``, ``brake_distance_m``, ...), the effective
         ``transmission_efficiency`` WT/WM with ``tank_to_wheel`` and ``well_to_wheel``, the
         ``status`` (:data:`STATUSES`) and ``distance_short_m``; routes add
-        ``max_stop_error_m``, cycles ``trace_missed_samples`` (:attr:`infeasible_samples`),
+        ``max_stop_error_m`` and ``max_overspeed_kmh``, cycles ``trace_missed_samples``
+        (:attr:`infeasible_samples`),
         ``max_speed_deficit_mps`` and ``max_speed_deficit_kmh``."""
         km = self.distance / 1000.0
         pkm = km * self.vehicle.passengers
@@ -304,7 +308,7 @@ class Trip:
             out[f"{ph}_distance_m"] = float(a["dist"][i])
             out[f"{ph}_traction_energy_kwh"] = float(a["traction"][i]) / J_PER_KWH
             out[f"{ph}_friction_energy_kwh"] = float(a["friction"][i]) / J_PER_KWH
-            out[f"{ph}_brake_energy_kwh"] = float(a["brake"][i]) / J_PER_KWH
+            out[f"{ph}_braking_energy_kwh"] = float(a["brake"][i]) / J_PER_KWH
         out["energy_chain"] = self.chain.name
         eta = self.transmission_efficiency
         out["transmission_efficiency"] = eta
@@ -312,6 +316,7 @@ class Trip:
         out["well_to_wheel"] = self.chain.well_to_wheel(eta)
         if self.kind == "route":
             out["max_stop_error_m"] = self.stop_error
+            out["max_overspeed_kmh"] = float(self.run["overspeed"][0]) * 3.6
         else:
             out["trace_missed_samples"] = self.infeasible_samples
             out["max_speed_deficit_mps"] = self.max_speed_deficit
@@ -339,7 +344,9 @@ class Trip:
     def phase_columns(self) -> dict[str, Any]:
         """Time (s), distance (m) and energies (kWh) per phase (seed §2.3.3, §2.4.3) as named
         columns: ``phase`` the names (:data:`PHASES`), the rest arrays; :meth:`phase_table`'s
-        columns, without building a frame (the web API's answer)."""
+        columns, without building a frame (the web API's answer). ``braking_energy_kwh`` is
+        the braking work at the wheel, friction and electric (WB + WEB); the summary's
+        ``brake_energy_kwh`` is the friction brakes' WB alone."""
         a = self.phase_record
         return {
             "phase": list(PHASES),
@@ -348,7 +355,7 @@ class Trip:
             "traction_energy_kwh": a["traction"] / J_PER_KWH,
             "motor_energy_kwh": a["motor"] / J_PER_KWH,
             "friction_energy_kwh": a["friction"] / J_PER_KWH,
-            "brake_energy_kwh": a["brake"] / J_PER_KWH,
+            "braking_energy_kwh": a["brake"] / J_PER_KWH,  # friction + electric, at the wheel
             "auxiliary_energy_kwh": a["aux"] / J_PER_KWH,
         }
 
@@ -415,13 +422,16 @@ class Trip:
         import json
         from pathlib import Path
 
+        from tractive.io.jsonable import jsonable
+
         d = Path(directory)
         d.mkdir(parents=True, exist_ok=True)
         df = self.to_pandas()
         paths = [d / f"{stem}.csv", d / f"{stem}.parquet", d / f"{stem}_summary.json"]
         df.to_csv(paths[0], index=False)
         df.to_parquet(paths[1], index=False)
-        paths[2].write_text(json.dumps(self.summary(), indent=2), encoding="utf-8")
+        summary = jsonable(self.summary())  # NaN as null, as in --json (a strict JSON file)
+        paths[2].write_text(json.dumps(summary, indent=2), encoding="utf-8")
         self.phase_table().to_csv(d / f"{stem}_phases.csv", index=False)
         paths.append(d / f"{stem}_phases.csv")
         return [str(p) for p in paths]

@@ -32,11 +32,34 @@ from tractive.errors import ParameterError
 from tractive.io import files as _files
 from tractive.io.files import read_text, read_toml, where_at
 from tractive.physics.curves import MIN_CURVE_RADIUS
-from tractive.units import quantities
+from tractive.units import convert_fields, quantities
+
+_ROUTE_UNITS = {
+    "length": "m",
+    "grade_positions": "m",
+    "grades": "dimensionless",
+    "limit_positions": "m",
+    "speed_limits": "m/s",
+    "stop_positions": "m",
+    "dwell_times": "s",
+    "curve_positions": "m",
+    "curve_radii": "m",
+}
+"""The unit of each quantity field of :class:`Route`: given as text (``"1.2 km"``,
+``["0 m", "500 m"]``) or pint Quantities, they are converted, as in every constructor."""
+
+MIN_LENGTH = 1.0
+"""The shortest route, m: twice the stop tolerance of the route driver (0.5 m), so that a
+trip's distance is the route's (a 1 mm route was driven 6.7 mm, with per-km figures of that)."""
 
 
-def _arr(x: Any) -> np.ndarray:
-    a = np.array(x, dtype=float).reshape(-1)
+def _arr(x: Any, name: str = "", where: str | None = None) -> np.ndarray:
+    try:
+        a = np.array(x, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise ParameterError(
+            name, f"must be numbers (SI) or quantities (got {x!r})", where
+        ) from None
     a.setflags(write=False)
     return a
 
@@ -63,7 +86,17 @@ class Route:
     def __post_init__(self) -> None:
         w = self.where
         object.__setattr__(self, "name", check_name(self.name, where=w))
-        self._set_curves()
+        convert_fields(self, _ROUTE_UNITS)
+        try:
+            object.__setattr__(self, "length", float(self.length))
+        except (TypeError, ValueError):
+            raise ParameterError(
+                "length", f"must be a number of m (got {self.length!r})", w
+            ) from None
+        if not np.isfinite(self.length) or self.length < MIN_LENGTH:
+            raise ParameterError(
+                "length", f"must be finite and >= {MIN_LENGTH:g} m (got {self.length:g} m)", w
+            )
         for name in (
             "grade_positions",
             "grades",
@@ -72,9 +105,8 @@ class Route:
             "stop_positions",
             "dwell_times",
         ):
-            object.__setattr__(self, name, _arr(getattr(self, name)))
-        if not np.isfinite(self.length) or self.length <= 0:
-            raise ParameterError("length", f"must be > 0 m (got {self.length:g} m)", w)
+            object.__setattr__(self, name, _arr(getattr(self, name), name, w))
+        self._set_curves()
         if len(self.stop_names) != len(self.stop_positions):
             names = tuple(f"stop {i + 1}" for i in range(len(self.stop_positions)))
             object.__setattr__(self, "stop_names", names)
@@ -88,13 +120,20 @@ class Route:
         sp = self.stop_positions
         if sp.size == 0:
             raise ParameterError("stops", "a route needs at least one stop (its end)", w)
+        _check_finite("stops", "position", sp, w)
         if np.any(np.diff(sp) <= 0):
             i = int(np.argmax(np.diff(sp) <= 0)) + 1
             raise ParameterError(
                 f"stops[{i}].position", f"stop positions must increase (got {sp[i]} m)", w
             )
-        if sp[0] < 0 or sp[-1] > self.length + 1e-9:
-            raise ParameterError("stops.position", f"must be within [0, {self.length}] m", w)
+        out = (sp < 0) | (sp > self.length + 1e-9)
+        if np.any(out):
+            i = int(np.argmax(out))
+            raise ParameterError(
+                f"stops[{i}].position",
+                f"must be within [0, {self.length:g}] m (got {sp[i]:g} m)",
+                w,
+            )
         if abs(sp[-1] - self.length) > 1e-6:
             raise ParameterError(
                 "stops",
@@ -112,8 +151,9 @@ class Route:
 
     def _set_curves(self) -> None:
         """Curves as segments from 0 m (radius inf = straight); none given: one straight."""
-        pos = _arr([] if self.curve_positions is None else self.curve_positions)
-        rad = _arr([] if self.curve_radii is None else self.curve_radii)
+        w = self.where
+        pos = _arr([] if self.curve_positions is None else self.curve_positions, "curves", w)
+        rad = _arr([] if self.curve_radii is None else self.curve_radii, "curves", w)
         if pos.shape != rad.shape:
             raise ParameterError("curves", "one radius per curve start", self.where)
         bad = np.isnan(rad) | (rad < MIN_CURVE_RADIUS)
@@ -124,6 +164,7 @@ class Route:
                 f"must be >= {MIN_CURVE_RADIUS:g} m or 'straight' (got {rad[i]:g} m)",
                 self.where,
             )
+        _check_finite("curves", "from", pos, self.where)
         if pos.size and (pos[0] < 0.0 or np.any(np.diff(pos) <= 0) or pos[-1] >= self.length):
             raise ParameterError(
                 "curves.from", f"curve starts must increase within [0, {self.length}) m", self.where
@@ -157,6 +198,7 @@ class Route:
         w = self.where
         if pos.size == 0 or pos.shape != val.shape:
             raise ParameterError(field_name, "needs one value per segment start, at least one", w)
+        _check_finite(field_name, "from", pos, w)
         if pos[0] != 0.0:
             raise ParameterError(field_name, "the first segment must start at 0 m", w)
         if np.any(np.diff(pos) <= 0):
@@ -165,7 +207,12 @@ class Route:
                 f"{field_name}[{i}].from", f"segment starts must increase (got {pos[i]} m)", w
             )
         if pos[-1] >= self.length:
-            raise ParameterError(f"{field_name}.from", f"must be < length {self.length} m", w)
+            i = int(np.argmax(pos >= self.length))
+            raise ParameterError(
+                f"{field_name}[{i}].from",
+                f"must be < the route's length {self.length:g} m (got {pos[i]:g} m)",
+                w,
+            )
         bad = ~np.isfinite(val) | (val < lo) | (val > hi)
         if np.any(bad):
             i = int(np.argmax(bad))
@@ -201,7 +248,10 @@ class Route:
         return self.stop_positions[keep].copy(), self.dwell_times[keep].copy()
 
     def summary(self) -> dict[str, Any]:
-        """Length, number of stops, grade range, limit range."""
+        """Length, number of stops, grade range, limit range; the elevation of the end over
+        the origin (m) and the climb and descent summed over the grade segments (m)."""
+        seg = np.diff(np.append(self.grade_positions, self.length))
+        rise = seg * self.grades / np.sqrt(1.0 + self.grades**2)
         return {
             "name": self.name,
             "length_m": self.length,
@@ -210,7 +260,9 @@ class Route:
             "max_grade_percent": 100 * float(self.grades.max()),
             "min_speed_limit_kmh": float(self.speed_limits.min() * 3.6),
             "max_speed_limit_kmh": float(self.speed_limits.max() * 3.6),
-            "elevation_gain_m": float(self.elevation_at(self.length)),
+            "elevation_change_m": float(self.elevation_at(self.length)),
+            "total_climb_m": float(rise[rise > 0].sum()),
+            "total_descent_m": float(-rise[rise < 0].sum()) + 0.0,  # +0.0: not -0.0
         }
 
     # ---- constructors ---------------------------------------------------------------------
@@ -264,29 +316,7 @@ class Route:
                 "elevation", "give either [[grades]] or [[elevation]]", at("elevation")
             )
         if f.elevation is not None:
-            ep = np.array([e.position for e in f.elevation])
-            eh = np.array([e.height for e in f.elevation])
-            if ep.size < 2 or ep[0] != 0 or np.any(np.diff(ep) <= 0):
-                raise ParameterError(
-                    "elevation",
-                    "needs >= 2 points with increasing positions from 0 m",
-                    at("elevation"),
-                )
-            sin_a = np.diff(eh) / np.diff(ep)
-            if np.any(np.abs(sin_a) >= 1):
-                raise ParameterError(
-                    "elevation", "height change exceeds the distance", at("elevation")
-                )
-            gpos = ep[:-1]
-            gval = sin_a / np.sqrt(1 - sin_a**2)
-            bad = np.abs(gval) > MAX_GRADE
-            if np.any(bad):
-                i = int(np.argmax(bad))
-                raise ParameterError(
-                    f"elevation[{i + 1}].height",
-                    f"gives a grade of {gval[i] * 100:.1f} %, outside ±{MAX_GRADE * 100:g} %",
-                    at("elevation", i + 1),
-                )
+            gpos, gval = _elevation_grades(f.elevation, length, at)
         else:
             grades = f.grades or [GradeEntry(**{"from": 0.0, "grade": 0.0})]
             gpos = np.array([g.from_ for g in grades])
@@ -341,6 +371,52 @@ class Route:
     def from_csv_text(cls, text: str, name: str = "route", where: str | None = None) -> Route:
         """Parse route CSV text (see :meth:`from_csv`)."""
         return cls(**csv_fields(text, where), name=name, where=where)
+
+
+def _elevation_grades(
+    elevation: list[Any], length: float, at: Any
+) -> tuple[np.ndarray, np.ndarray]:
+    """(segment starts m, grades tan α) of an ``[[elevation]]`` profile: from 0 m to the end
+    of the route (the heights are not extrapolated), |Δh| < Δs, grades within ±MAX_GRADE."""
+    ep = np.array([e.position for e in elevation])
+    eh = np.array([e.height for e in elevation])
+    if ep.size < 2 or ep[0] != 0 or np.any(np.diff(ep) <= 0):
+        raise ParameterError(
+            "elevation",
+            "needs >= 2 points with increasing positions from 0 m",
+            at("elevation"),
+        )
+    if abs(ep[-1] - length) > 1e-6:  # beyond it, the last slope was extended
+        raise ParameterError(
+            f"elevation[{ep.size - 1}].position",
+            f"the last point must be at the end of the route ({length:g} m), got "
+            f"{ep[-1]:g} m: the heights are not extrapolated",
+            at("elevation", ep.size - 1),
+        )
+    sin_a = np.diff(eh) / np.diff(ep)
+    if np.any(np.abs(sin_a) >= 1):
+        raise ParameterError("elevation", "height change exceeds the distance", at("elevation"))
+    gpos = ep[:-1]
+    gval = sin_a / np.sqrt(1 - sin_a**2)
+    bad = np.abs(gval) > MAX_GRADE
+    if np.any(bad):
+        i = int(np.argmax(bad))
+        raise ParameterError(
+            f"elevation[{i + 1}].height",
+            f"gives a grade of {gval[i] * 100:.1f} %, outside ±{MAX_GRADE * 100:g} %",
+            at("elevation", i + 1),
+        )
+    return gpos, gval
+
+
+def _check_finite(field_name: str, key: str, pos: np.ndarray, where: str | None) -> None:
+    """Positions must be finite numbers (a NaN position dropped its stop, limit or grade)."""
+    bad = ~np.isfinite(pos)
+    if np.any(bad):
+        i = int(np.argmax(bad))
+        raise ParameterError(
+            f"{field_name}[{i}].{key}", f"must be a finite position in m (got {pos[i]:g})", where
+        )
 
 
 def _file_loc(loc: tuple[Any, ...], elevation: bool) -> tuple[Any, ...]:

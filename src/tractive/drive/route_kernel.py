@@ -10,9 +10,12 @@ into LEDGER and PHASE records, optionally recording TRAJ rows (:mod:`tractive.ph
 from __future__ import annotations
 
 from tractive.physics.records import (
+    OVERSPEED_TOL,
     PH_ACCEL,
     PH_COAST,
     PH_CRUISE,
+    STATUS_OK,
+    STATUS_OVER_LIMIT,
     STATUS_OVERRUN,
     STATUS_STALLED,
     STATUS_TIMEOUT,
@@ -129,6 +132,7 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
     status = run["status"]
     vmax = run["vmax"]
     stoperr = run["stop_error"]
+    over = run["overspeed"]
     stallpos = run["stall_pos"]
     coasting = run["coasting"]
     h = run["h"]
@@ -153,8 +157,18 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
         while il + 1 < nl and limits[il + 1]["pos"] <= s:
             il += 1
         vlim = min(c.vl, limits[il]["v"])
+        if v - vlim > over:  # a lower limit closer than the vehicle could brake for
+            over = v - vlim
+            if over > OVERSPEED_TOL and status == STATUS_OK:
+                status = STATUS_OVER_LIMIT
 
         if dwell > 0.0:
+            if t + dwell > max_time:  # the run's time ends within the dwell: stand until then
+                dwell = max_time - t
+                if dwell <= 1e-12:
+                    status = STATUS_TIMEOUT
+                    done = True
+                    break
             # the dwell's steps in a loop of their own: standing, nothing above changes
             while True:
                 voc, j_ocv = ocv(ocv_soc, ocv_v, nocv, soc, j_ocv) if e.on else (0.0, j_ocv)
@@ -168,6 +182,9 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
                     dwell = 0.0
                     istop += 1
                     if istop >= nstop:
+                        done = True
+                    if t >= max_time * (1.0 - 1e-12) - 1e-9:  # cut at max_time (to rounding)
+                        status = STATUS_TIMEOUT
                         done = True
                     break
                 if k >= max_steps:
@@ -317,6 +334,7 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
     run["status"] = status
     run["vmax"] = vmax
     run["stop_error"] = stoperr
+    run["overspeed"] = over
     run["stall_pos"] = stallpos
     run["coasting"] = coasting
     run["h"] = h

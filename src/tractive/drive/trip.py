@@ -28,7 +28,7 @@ from tractive.physics import records as R
 from tractive.physics.vehicle import Vehicle, load_vehicle
 from tractive.units import quantities
 
-__all__ = ["check_dt", "estimate_steps", "follow_cycle", "simulate"]
+__all__ = ["check_dt", "check_initial_speed", "estimate_steps", "follow_cycle", "simulate"]
 
 _SCHEME_OPTIONS = {s: DriverOptions(scheme=s) for s in ("exact", "euler")}
 
@@ -81,6 +81,26 @@ def time_out_unfinished(runs: np.ndarray) -> None:
     step budget (max_time/dt + 10 steps) ran out before its end, which the kernel, stopping
     after each chunk of steps, cannot tell from a pause."""
     runs["status"][~runs["done"].astype(bool)] = R.STATUS_TIMEOUT
+
+
+@quantities("initial_speed", "line_speed")
+def check_initial_speed(initial_speed: Any, line_speed: float, route: Route) -> float:
+    """The speed at the start of a route trip (m/s) if it lies within [0, min(VL, the limit at
+    0 m)]: above the limit at the start the driver could not meet it (the run had said "ok");
+    ``line_speed``: VL (m/s; the lowest of a batch's variants)."""
+    try:
+        speed = float(initial_speed)
+    except (TypeError, ValueError):
+        msg = f"must be a speed in m/s (got {initial_speed!r})"
+        raise ParameterError("initial_speed", msg) from None
+    limit = float(route.speed_limits[0])
+    top = min(line_speed, limit)
+    if not (0.0 <= speed <= top):  # NaN too
+        which = "the line speed VL" if line_speed <= limit else "the speed limit at 0 m"
+        raise ParameterError(
+            "initial_speed", f"must be in [0, {top:g}] m/s, {which} (got {speed:g} m/s)"
+        )
+    return speed
 
 
 def _options(options: DriverOptions | None, **kw: Any) -> DriverOptions:
@@ -139,13 +159,11 @@ def simulate(
         max_time=max_time,
         head_wind=head_wind,
     )
-    if not (0.0 <= initial_speed <= veh.line_speed):
-        raise ParameterError("initial_speed", f"must be in [0, {veh.line_speed}] m/s")
+    v0 = check_initial_speed(initial_speed, veh.line_speed, rt)
     vr = R.pack_vehicle(veh)
     line = R.pack_route(rt)
     drv = R.pack_driver(opts)
     run, led, acc = _zeroed_runs()
-    v0 = float(initial_speed)
 
     def step(traj: np.ndarray, first: bool, n: int) -> tuple[int, bool]:
         if first:  # the kernel starts the run and writes the initial row

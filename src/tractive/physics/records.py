@@ -153,6 +153,7 @@ RUN = np.dtype(
         ("soc", F8),  # electric powertrain: state of charge (0 without one)
         ("peak_traction", F8),  # largest traction power at the wheel FT·ds/dt of a step, W
         ("peak_battery", F8),  # largest battery terminal power of a step (>= 0; 0 without one), W
+        ("overspeed", F8),  # route: largest speed − speed limit at a step's start (>= 0), m/s
     ],
     align=True,
 )
@@ -220,6 +221,8 @@ STATUS_STALLED = 1  # route: cannot climb a grade (cannot start against it)
 STATUS_TIMEOUT = 2  # route: the end not reached within max_time
 STATUS_OVERRUN = 3  # route: stopped more than 0.5 m beyond a stop
 STATUS_TRACE_MISSED = 4  # cycle: at least one step ended off the trace
+STATUS_OVER_LIMIT = 5  # route: above a limit by > OVERSPEED_TOL (one it could not brake for)
+OVERSPEED_TOL = 0.1  # m/s (0.36 km/h); the driver meets every limit it can brake for
 TRACE_TOL = 2.0 * 0.44704
 """m/s: a cycle step is followed when |v − v_trace| <= this at its end: the EPA's drive-trace
 speed tolerance of 2 mi/h (40 CFR 86.115-78(b)(1), 40 CFR 1066.425(b)), so that a vehicle that a

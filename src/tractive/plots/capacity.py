@@ -13,7 +13,7 @@ from tractive.plots._style import finish
 from tractive.traffic.capacity import SpacingCapacity, min_spacing_capacity, min_spacing_flow
 from tractive.traffic.rail import (
     RAIL_DEFAULTS,
-    fixed_block_optimum,
+    open_line_optimum,
     rail_capacity_curves,
     rail_line_capacity,
     rail_speed_grid,
@@ -114,7 +114,7 @@ def _draw_binding_capacity(ax: Any, x: np.ndarray, q: np.ndarray, by_station: np
 def _mark_speeds(
     ax: Any, vc: float, qc: float, binds: str, opt: SpacingCapacity | None, max_speed: float
 ) -> None:
-    """Mark the chosen line speed [km/h] with its capacity, and the fixed-block optimum."""
+    """Mark the chosen line speed [km/h] with its capacity, and the open-line optimum."""
     ax.plot([vc], [qc], "o", color="tab:red", ms=7, zorder=4)
     ax.axvline(vc, color="tab:red", lw=0.8, ls=":")
     ax.text(
@@ -158,11 +158,11 @@ def plot_rail_capacity(
     ``"capacity-station"`` where the station does; NaN elsewhere; the speed grid includes
     ``line_speed``); with ``dwell_time`` > 0 also the open-line capacity 3600/h_line and the
     station capacity 3600/h_station as thin dashed curves. The chosen line speed is marked with
-    its capacity and binding constraint (as in the title); for fixed block the open-line optimum
-    speed is marked as well.
+    its capacity and binding constraint (as in the title); the open-line optimum speed of the
+    signalling is marked as well.
     ``options`` are the keyword options of ``rail_line_capacity`` (signalling, aspects,
     sighting_margin, system_delay, safety_margin, dwell_time, acceleration; the same defaults).
-    ``max_speed`` [m/s] defaults to the larger of 2 × the fixed-block optimum and 1.2 ×
+    ``max_speed`` [m/s] defaults to the larger of 2 × the open-line optimum and 1.2 ×
     ``line_speed``.
     """
     rail = {**RAIL_DEFAULTS, **options}  # the defaults of rail_line_capacity: one source
@@ -170,7 +170,7 @@ def plot_rail_capacity(
     sighting_margin, system_delay = rail["sighting_margin"], rail["system_delay"]
     dwell_time, acceleration = rail["dwell_time"], rail["acceleration"]
     chosen = rail_line_capacity(line_speed, emergency_deceleration, train_length, **rail)
-    opt = fixed_block_optimum(emergency_deceleration, train_length, sighting_margin, aspects)
+    opt = open_line_optimum(emergency_deceleration, train_length, **rail)
     v = rail_speed_grid(
         line_speed, emergency_deceleration, train_length, max_speed=max_speed, **rail
     )
@@ -191,7 +191,7 @@ def plot_rail_capacity(
     _draw_binding_capacity(ax, x, q, tab["limited_by"].to_numpy() == "station")
     qc, vc = chosen.trains_per_hour, line_speed * 3.6
     binds = "station (dwell)" if chosen.limited_by == "station" else "open line"
-    _mark_speeds(ax, vc, qc, binds, opt if signalling == "fixed-block" else None, max_speed)
+    _mark_speeds(ax, vc, qc, binds, opt, max_speed)
     ax.set_xlabel("line speed vmax [km/h]")
     ax.set_ylabel("capacity Q [trains/h]")
     ax.set_title(

@@ -199,8 +199,8 @@ def day_table(trips: pd.DataFrame) -> pd.DataFrame:
 
 
 def _not_ok(trips: pd.DataFrame) -> pd.Series:
-    """True for a trip whose run did not end ``ok`` (stalled, timeout, overran stop): its
-    energy covers only the part driven."""
+    """True for a trip whose run did not end ``ok`` (stalled, timeout, overran stop, over
+    limit): its energy may cover only the part driven."""
     if "status" not in trips:
         return pd.Series(False, index=trips.index)
     return trips["status"].astype(str) != "ok"

@@ -188,11 +188,13 @@ def sample_headways(arrival_rate: float, n: int, seed: Seed = None) -> np.ndarra
 
 
 # ---- arrivals in a time t (seed §2.6, Fig. 2.22) --------------------------------------------
-MAX_MEAN_COUNT = 1e12
-"""Largest mean count λ·t of the Poisson arrivals, arrivals: a count must stay an exact integer
-in floating point (2^53 ≈ 9e15) with room for the search of the buffer above the mean (before,
-1e30 veh/h made that search loop for ever); a trillion vehicles in one red time is far beyond
-any demand."""
+MAX_MEAN_COUNT = 1e6
+"""Largest mean count λ·t of the Poisson arrivals, arrivals: up to it scipy's Poisson survival
+function (``poisson.sf``, boost's regularised incomplete gamma) agrees with the tail summed
+term by term in log space to 1e-6 six standard deviations above the mean, beyond it that
+tail drifts (-4e-4 at 3e6, -2 % at 1e7, -29 % at 1e8: a buffer sized on it overflows more
+often than asked; ``tests/test_arrivals.py``). A million vehicles in one red time, or
+passengers at one stop, is far beyond any demand; before, 1e12 was allowed."""
 
 
 def _mean_count(arrival_rate: ArrayLike, duration: ArrayLike, rate_field: str, time_field: str):
@@ -206,7 +208,7 @@ def _mean_count(arrival_rate: ArrayLike, duration: ArrayLike, rate_field: str, t
         raise ParameterError(
             time_field,
             f"the mean count {rate_field}·{time_field} must be <= {MAX_MEAN_COUNT:g} arrivals "
-            f"(got {worst:.4g}): counts beyond are not exact in floating point",
+            f"(got {worst:.4g}): the Poisson tail is not accurate beyond",
         )
     return mu
 

@@ -89,6 +89,18 @@ def density_range(los: str) -> tuple[float, float]:
 
 
 @quantities("speed", "free_speed")
+def speed_ratio(speed: ArrayLike, free_speed: ArrayLike) -> np.ndarray:
+    """v/VF rounded to 12 significant digits: the speeds are converted to m/s one by one
+    (20 km/h / 50 km/h = 0.39999999999999997), and a ratio at a bound of Tab. 2.6 belongs to
+    the better level, so the rounding of the conversion must not move it below."""
+    r = np.asarray(speed, dtype=float) / np.asarray(free_speed, dtype=float)
+    normal = r > 1e-200  # (far below any bound: kept as they are, no overflow of the scale)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        scale = 10.0 ** (11 - np.floor(np.log10(np.where(normal, r, 1.0))))
+        return np.where(normal, np.round(r * scale) / scale, r)
+
+
+@quantities("speed", "free_speed")
 def los_from_speed_ratio(speed: ArrayLike, free_speed: ArrayLike) -> np.ndarray:
     """LOS letter of an urban street from average travel speed over free-flow speed (Tab. 2.6).
 
@@ -99,7 +111,7 @@ def los_from_speed_ratio(speed: ArrayLike, free_speed: ArrayLike) -> np.ndarray:
     """
     v = check_range(speed, "speed", low=0.0, unit="m/s")
     vf = check_range(free_speed, "free_speed", low=0.0, low_open=True, unit="m/s")
-    ratio = v / vf
+    ratio = speed_ratio(v, vf)
     lower_ascending = _ratio_lower()[-2::-1]  # E, D, C, B, A bounds (0.33 ... 0.9)
     idx = np.searchsorted(lower_ascending, ratio, side="right")  # 0 → F ... 5 → A
     return np.asarray(los_letters()[::-1])[idx]

@@ -34,14 +34,28 @@ def block_length(line_speed: ArrayLike, emergency_deceleration: float, aspects: 
     """Block length LB, m. Three aspects (Fig. 2.20): LB(vmax) = vmax²/(2·aE) — one block is a
     full braking distance. With n aspects the braking distance is spread over n − 2 blocks:
     LB = vmax²/(2·aE·(n − 2))."""
-    if int(aspects) != aspects or aspects < 3:
-        raise ParameterError("aspects", f"must be an integer >= 3 (got {aspects})")
+    _check_aspects(aspects)
     check_range(
         emergency_deceleration, "emergency_deceleration", low=0.0, low_open=True, unit="m/s²"
     )
-    v = np.asarray(line_speed, dtype=float)
+    v = check_range(line_speed, "line_speed", low=0.0, unit="m/s")
     out = v * v / (2.0 * emergency_deceleration * (aspects - 2))
     return float_or_array(out)
+
+
+def _check_aspects(aspects: Any) -> None:
+    if isinstance(aspects, bool) or not isinstance(aspects, int | float | np.integer | np.floating):
+        raise ParameterError("aspects", f"must be an integer >= 3 (got {aspects!r})")
+    if not np.isfinite(aspects) or int(aspects) != aspects or aspects < 3:
+        raise ParameterError("aspects", f"must be an integer >= 3 (got {aspects})")
+
+
+def _check_train(emergency_deceleration: float, train_length: float) -> None:
+    """aE > 0 and LT > 0 (a negative deceleration gave a capacity, 0 a capacity of 0)."""
+    check_range(
+        emergency_deceleration, "emergency_deceleration", low=0.0, low_open=True, unit="m/s²"
+    )
+    check_range(train_length, "train_length", low=0.0, low_open=True, unit="m")
 
 
 # Look-alike signature (duplicate check) of forces.air_drag: another law with its own inputs;
@@ -92,6 +106,9 @@ def fixed_block_optimum(
     Q(v) = v/(LE + LT + k·v²/(2aE)) with k = (n − 1)/(n − 2); dQ/dv = 0 gives
     v_opt = √(2·aE·(LE + LT)/k) and Q_max = v_opt/(2·(LE + LT)).
     """
+    _check_aspects(aspects)
+    _check_train(emergency_deceleration, train_length)
+    check_range(sighting_margin, "sighting_margin", low=0.0, unit="m")
     k = (aspects - 1) / (aspects - 2)
     d0 = sighting_margin + train_length
     v = float(np.sqrt(2.0 * emergency_deceleration * d0 / k))
@@ -104,7 +121,34 @@ def fixed_block_optimum(
 def _moving_block_separation(v: Any, decel: float, delay: float, margin: float) -> Any:
     """Moving-block separation behind a train, m: the braking distance with the system delay,
     TE·v + v²/(2aE), plus the safety margin (the CBTC headway and the station headway use it)."""
+    check_range(decel, "emergency_deceleration", low=0.0, low_open=True, unit="m/s²")
+    check_range(delay, "system_delay", low=0.0, unit="s")
+    check_range(margin, "safety_margin", low=0.0, unit="m")
     return stopping_distance(v, decel, delay) + margin
+
+
+@quantities("emergency_deceleration", "train_length", "system_delay", "safety_margin")
+def moving_block_optimum(
+    emergency_deceleration: float,
+    train_length: float,
+    system_delay: float = CBTC_DELAY,
+    safety_margin: float = CBTC_MARGIN,
+) -> SpacingCapacity:
+    """Line speed that maximises the moving-block (CBTC) capacity and that capacity.
+
+    Q(v) = v/(TE·v + v²/(2aE) + M + LT) (:func:`moving_block_headway`); dQ/dv = 0 gives
+    v_opt = √(2·aE·(M + LT)) and Q_max = 1/(TE + 2·√((M + LT)/(2·aE))), as the minimum
+    safe distance's critical speed (seed Eq. 2.6 ff., brick wall).
+    """
+    _check_train(emergency_deceleration, train_length)
+    check_range(system_delay, "system_delay", low=0.0, unit="s")
+    check_range(safety_margin, "safety_margin", low=0.0, unit="m")
+    d0 = safety_margin + train_length
+    v = float(np.sqrt(2.0 * emergency_deceleration * d0))
+    q = 1.0 / (system_delay + 2.0 * np.sqrt(d0 / (2.0 * emergency_deceleration)))
+    return SpacingCapacity(
+        capacity=float(q), critical_speed=v, space_headway=v / float(q), at_line_speed=False
+    )
 
 
 @quantities("line_speed", "emergency_deceleration", "train_length", "system_delay", "safety_margin")
@@ -120,6 +164,7 @@ def moving_block_headway(
     TH = (TE·v + v²/(2aE) + margin + LT)/v. The defaults of TE (``system_delay``) and the margin
     are in ``data/rail_signalling.toml`` with their sources (assumptions: no published value)."""
     v = check_range(line_speed, "line_speed", low=0.0, low_open=True, unit="m/s")
+    check_range(train_length, "train_length", low=0.0, low_open=True, unit="m")
     gap = _moving_block_separation(v, emergency_deceleration, system_delay, safety_margin)
     th = (gap + train_length) / v
     return float_or_array(th)
@@ -148,6 +193,7 @@ def station_headway(
     ):
         check_range(value, name, low=0.0, unit="m" if name == "separation" else "s")
     check_range(acceleration, "acceleration", low=0.0, low_open=True, unit="m/s²")
+    check_range(train_length, "train_length", low=0.0, low_open=True, unit="m")
     return float(
         dwell_time + np.sqrt(2.0 * (train_length + separation) / acceleration) + operating_margin
     )
@@ -283,21 +329,43 @@ RAIL_DEFAULTS = {
 """The keyword options of :func:`rail_line_capacity` with its defaults."""
 
 
+@quantities("emergency_deceleration", "train_length")
+def open_line_optimum(
+    emergency_deceleration: float, train_length: float, **rail: Any
+) -> SpacingCapacity:
+    """The open-line optimum of the signalling in ``rail`` (the options of
+    :func:`rail_line_capacity`, SI; default fixed block): :func:`fixed_block_optimum` or
+    :func:`moving_block_optimum`."""
+    opts = {**RAIL_DEFAULTS, **rail}
+    if opts["signalling"] == "moving-block":
+        return moving_block_optimum(
+            emergency_deceleration, train_length, opts["system_delay"], opts["safety_margin"]
+        )
+    return fixed_block_optimum(
+        emergency_deceleration, train_length, opts["sighting_margin"], opts["aspects"]
+    )
+
+
 @quantities("line_speed", "emergency_deceleration", "train_length")
 def rail_speed_grid(
     line_speed: float, emergency_deceleration: float, train_length: float, **grid: Any
 ) -> np.ndarray:
     """Line speeds [m/s] for a capacity curve: ``points`` (default 400) speeds in
     (0, ``max_speed``] and the chosen ``line_speed`` itself. ``max_speed`` [m/s] defaults to the
-    larger of 2 × the fixed-block optimum (:func:`fixed_block_optimum` with the
-    ``sighting_margin`` and ``aspects`` of ``grid``) and 1.2 × ``line_speed``; the other keywords
-    of ``grid`` (the options of :func:`rail_line_capacity`) are not used."""
+    larger of 2 × the open-line optimum of the signalling (:func:`open_line_optimum` with the
+    options of :func:`rail_line_capacity` in ``grid``) and 1.2 × ``line_speed``; another key
+    is refused."""
+    unknown = sorted(set(grid) - {"max_speed", "points", "train_capacity", *RAIL_DEFAULTS})
+    if unknown:  # a misspelt option was ignored without a word
+        raise ParameterError(
+            unknown[0],
+            f"is not an option (use {', '.join(['max_speed', 'points', *RAIL_DEFAULTS])})",
+        )
     max_speed, points = grid.get("max_speed"), int(grid.get("points", 400))
     if max_speed is not None:
         max_speed = parse_quantity(max_speed, "m/s", "max_speed")
     else:
-        le, aspects = grid.get("sighting_margin", LE), grid.get("aspects", 3)
-        opt = fixed_block_optimum(emergency_deceleration, train_length, le, aspects)
+        opt = open_line_optimum(emergency_deceleration, train_length, **grid)
         max_speed = max(2.0 * opt.critical_speed, 1.2 * line_speed)
     if not (np.isfinite(max_speed) and max_speed > 0):
         raise ParameterError("max_speed", f"must be finite and > 0 m/s (got {max_speed})")

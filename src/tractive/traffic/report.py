@@ -106,13 +106,13 @@ def rail_report(
     **rail: Any,
 ) -> dict[str, Any]:
     """Rail capacity with fixed-block signalling or moving block, the station headway and the
-    fixed-block optimum line speed (seed §2.5.5); ``rail``: the other keyword arguments of
-    :func:`tractive.traffic.rail.rail_line_capacity` (system_delay, safety_margin, dwell_time,
-    acceleration), SI."""
+    open-line optimum line speed of the signalling (seed §2.5.5); ``rail``: the other keyword
+    arguments of :func:`tractive.traffic.rail.rail_line_capacity` (system_delay,
+    safety_margin, dwell_time, acceleration), SI."""
     from tractive.traffic.rail import (
         block_length,
         fixed_block_headway_distance,
-        fixed_block_optimum,
+        open_line_optimum,
         rail_line_capacity,
     )
 
@@ -121,7 +121,10 @@ def rail_report(
         vmax, ae, lt, signalling=signalling, aspects=aspects, sighting_margin=le,
         train_capacity=train_capacity, **rail,
     )  # fmt: skip
-    opt = fixed_block_optimum(ae, lt, le, aspects)
+    opt = open_line_optimum(
+        ae, lt, signalling=signalling, aspects=aspects, sighting_margin=le,
+        **{k: v for k, v in rail.items() if k in ("system_delay", "safety_margin")},
+    )  # fmt: skip
     blocks: dict[str, float] = (
         {  # a moving block has no blocks; its DH = v·TH of CBTC
             "block_length_m": float(block_length(vmax, ae, aspects)),
@@ -174,6 +177,7 @@ def los_report(
         los_from_density,
         los_from_speed_ratio,
         los_table,
+        speed_ratio,
         speed_ratio_range,
     )
 
@@ -192,7 +196,7 @@ def los_report(
         result.update(
             speed_kmh=speed * 3.6,
             free_speed_kmh=free_speed * 3.6,
-            speed_ratio=speed / free_speed,
+            speed_ratio=float(speed_ratio(speed, free_speed)),
             urban_los=los,
             ratio_range=[lo, hi],
         )

@@ -19,6 +19,7 @@ import orjson
 
 from tractive._checks import check_count as check_count  # the one integer bounds check
 from tractive.errors import ParameterError
+from tractive.io.jsonable import jsonable as jsonable  # the one rule, used here
 
 
 class WorkLimitError(ParameterError):
@@ -203,24 +204,6 @@ def _presets_only(data: dict[str, Any]) -> None:
 
 
 # ---- output -------------------------------------------------------------------------------
-def jsonable(obj: Any) -> Any:
-    """``obj`` with NaN and ±inf as None (JSON has neither), numpy scalars as Python numbers
-    and numpy arrays as lists."""
-    if isinstance(obj, dict):
-        return {str(k): jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, np.ndarray):
-        if obj.dtype.kind == "f" and not np.isfinite(obj).all():
-            return [x if math.isfinite(x) else None for x in obj.tolist()]
-        return obj.tolist()
-    if isinstance(obj, list | tuple):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, np.generic):
-        obj = obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
-
-
 def _fallback(obj: Any) -> Any:
     """What orjson does not encode itself: arrays it refuses (not C-contiguous, object or
     other dtypes) and numpy scalars, through :func:`jsonable`."""

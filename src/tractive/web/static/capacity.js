@@ -110,7 +110,7 @@ const PANELS = [
       return Object.fromEntries(Object.entries(v).filter(([k]) => !other.includes(k)));
     },
     numbers: [["capacity_trains_per_h", "capacity", "trains/h"], ["headway_s", "headway", "s"], ["limited_by", "limited by", ""],
-      ["capacity_pax_per_h", "capacity", "pax/h"], ["optimum_line_speed_kmh", "fixed-block optimum speed", "km/h"]],
+      ["capacity_pax_per_h", "capacity", "pax/h"], ["optimum_line_speed_kmh", "open-line optimum speed", "km/h"]],
     draw(r) {
       const c = r.curve;
       const station = c.station_trains_per_h.some((x) => x !== null);
@@ -120,9 +120,7 @@ const PANELS = [
         traces.push({ x: c.line_speed_kmh, y: c.station_trains_per_h, name: "station stop 3600/h_station", type: "scatter", mode: "lines", line: { color: "#ff7f0e", dash: "dash", width: 1 } });
       }
       traces.push({ x: [r.line_speed_kmh], y: [r.capacity_trains_per_h], name: `at ${fmt(r.line_speed_kmh)} km/h: ${fmt(r.capacity_trains_per_h)} trains/h (${r.limited_by})`, type: "scatter", mode: "markers", marker: { color: "#d62728", size: 10 } });
-      if (r.signalling === "fixed-block") {
-        traces.push({ x: [r.optimum_line_speed_kmh], y: [r.optimum_capacity_trains_per_h], name: "open-line optimum", type: "scatter", mode: "markers", marker: { color: "#777", symbol: "square", size: 8 } });
-      }
+      traces.push({ x: [r.optimum_line_speed_kmh], y: [r.optimum_capacity_trains_per_h], name: "open-line optimum", type: "scatter", mode: "markers", marker: { color: "#777", symbol: "square", size: 8 } });
       return [traces, {
         title: { text: `Rail capacity, ${r.signalling}: ${fmt(r.capacity_trains_per_h)} trains/h, limited by ${r.limited_by}` },
         xaxis: axis("line speed vmax [km/h]", { rangemode: "tozero" }), yaxis: axis("capacity Q [trains/h]", { rangemode: "tozero" }),
