@@ -135,9 +135,34 @@ def test_charge_limit_and_fade_cap_regeneration() -> None:
 
 
 def test_empty_battery_cannot_drive() -> None:
+    """An empty battery gives no traction; its auxiliaries drew it below 0 with status
+    "trace-missed" (found by an audit: -0.00145 on UDDS, a hybrid "ok" at -0.007): the status
+    is now "battery empty", the missed samples still counted."""
     trip = follow_cycle(ev(battery={"initial_soc": 0.0}), "udds")
     assert trip.ledger.traction_energy == 0.0
-    assert trip.status == "trace-missed"
+    assert trip.status == "battery empty"
+    s = trip.summary()
+    assert s["trace_missed_samples"] > 0 and s["soc_final"] < 0.0
+    from tractive.drive.report import status_line
+
+    assert "battery ran empty" in status_line(s)
+    assert follow_cycle(ev(), "udds").status == "ok"
+
+
+def test_regeneration_per_step_adds_up_to_the_ledger() -> None:
+    """The time series' regenerated energy and the cycle phase table's were
+    ηrec·FEB·Δs, 0 for a car whose regeneration goes through its drive model (found by an
+    audit: every WLTC phase 0.0 against 1.1 kWh in the summary); they now add the ledger's
+    regeneration of each step."""
+    trip = follow_cycle(ev(), "wltc")
+    total = trip.ledger.regenerated_energy
+    assert total > 1e5
+    series = trip.to_pandas()["regenerated_energy_j"].to_numpy()
+    assert series[-1] == pytest.approx(total, rel=1e-9)
+    assert np.all(np.diff(series) >= 0.0)
+    phases = trip.cycle_phase_table()["regenerated_energy_kwh"]
+    assert phases.sum() * 3.6e6 == pytest.approx(total, rel=1e-9)
+    assert (phases > 0).all()
 
 
 def test_compiled_kernels_match_the_reference() -> None:

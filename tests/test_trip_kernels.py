@@ -162,6 +162,10 @@ def test_repeated_cruise_steps_are_the_full_steps(vehicle: str, coast: float) ->
     rows = repeated[0]
     steady = (rows[1:, K.R_PHASE] == PH_CRUISE) & (rows[1:, K.R_V] == rows[:-1, K.R_V])
     assert steady.sum() > 1000  # the repetition had work to do
+    # the regenerated power of a row is the step's increase of the ledger's regen (a growing
+    # sum): repeated or computed again, it may differ in the last bits
+    np.testing.assert_allclose(repeated[0][:, R.R_PREC], full[0][:, R.R_PREC], rtol=1e-12)
+    repeated[0][:, R.R_PREC] = full[0][:, R.R_PREC]
     for got, want in zip(repeated, full, strict=True):
         np.testing.assert_array_equal(got, want)
     for got, want in zip(compiled, full, strict=True):

@@ -174,9 +174,10 @@ def book_dwell(c, ledger, acc, dtu):
 @njit(cache=True, inline="always")
 def write_row(
     traj, k, t, s, v, a, j, phase, ft, fb, feb, froll, fair, fgrav, grade, vlim, eta, feas, vt,
-    soc, pbat, pfuel, weng
+    soc, pbat, pfuel, weng, prec
 ):  # fmt: skip
-    """Write recorded step k (TRAJ): the state at its end and the forces held over it (SI)."""
+    """Write recorded step k (TRAJ): the state at its end and the forces held over it (SI);
+    ``prec`` the regenerated power of the step (W: the ledger's regen over it / its time)."""
     r = traj[k]
     r["t"] = t
     r["s"] = s
@@ -199,6 +200,7 @@ def write_row(
     r["pbat"] = pbat
     r["pfuel"] = pfuel
     r["weng"] = weng
+    r["prec"] = prec
 
 
 @njit(cache=True, inline="always")
@@ -214,7 +216,7 @@ def start_trip(veh, run, traj, v0, grade, cosa, vlim, vtarget, eta):
     run["soc"] = veh["bat_soc0"]
     write_row(traj, 0, 0.0, 0.0, v0, 0.0, 0.0, PH_DWELL if v0 == 0 else PH_CRUISE, 0.0, 0.0, 0.0,
               0.0, 0.0, veh["mtot"] * G * (grade * cosa), grade, vlim, eta, 1.0, vtarget,
-              run["soc"], 0.0, 0.0, 0.0)  # fmt: skip
+              run["soc"], 0.0, 0.0, 0.0, 0.0)  # fmt: skip
 
 
 # ---- electric powertrain ------------------------------------------------------------------------

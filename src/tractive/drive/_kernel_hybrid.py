@@ -243,5 +243,6 @@ def dwell_step(c, ledger, acc, traj, record, k, t, s, a_prev, dwell, fgrav, grad
     if record:
         # brakes hold the vehicle against gravity: shown as brake force, no work
         write_row(traj, k, t, s, 0.0, 0.0, -a_prev / dtu, PH_DWELL, 0.0, max(fgrav, 0.0), 0.0,
-                  0.0, 0.0, fgrav, grade, vlim, eta0, 1.0, 0.0, soc, pbat, pfuel, weng)  # fmt: skip
+                  0.0, 0.0, fgrav, grade, vlim, eta0, 1.0, 0.0, soc, pbat, pfuel, weng,
+                  0.0)  # fmt: skip
     return t, dwell, soc, max(peak_bat, pbat)

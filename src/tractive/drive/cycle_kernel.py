@@ -15,6 +15,7 @@ from tractive.physics.records import (
     PH_COAST,
     PH_CRUISE,
     PH_DWELL,
+    STATUS_BATTERY_EMPTY,
     STATUS_TRACE_MISSED,
     TRACE_TOL,
 )
@@ -183,14 +184,18 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
         feas = 1.0 if abs(v1 - vt) <= TRACE_TOL else 0.0
         if feas < 0.5:
             missed += 1
-            status = STATUS_TRACE_MISSED
+            if status != STATUS_BATTERY_EMPTY:  # the cause, when the battery ran empty
+                status = STATUS_TRACE_MISSED
         if vt - v1 > deficit:
             deficit = vt - v1
         phase = _phase_of(v, v1, ft, fb, feb)
+        regen0 = ledger["regen"]
         fb, feb, soc, pbat, pfuel, weng = book_powertrain(
             e, g, hy, ledger, voc, soc, fc_x, fc_eff, fc_gear, ds, dtu, ft, fb, feb, eta,
             phase == PH_DWELL, v, v1)  # fmt: skip
         book(c, ledger, acc, phase, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta)
+        if soc < 0.0:  # drawn below empty (the auxiliaries, a draining step's loss)
+            status = STATUS_BATTERY_EMPTY
         a = (v1 - v) / dtu
         s = s + ds
         h_gain += dh if crossing else ds * sina
@@ -199,7 +204,8 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
         peak_tr, peak_bat = max(peak_tr, ft * ds / dtu), max(peak_bat, pbat)  # FT·v̄, W
         if record:
             write_row(traj, k, t1, s, v1, a, (a - a_prev) / dtu, phase, ft, fb, feb, froll, fair,
-                      fgrav, grade, c.vl, eta, feas, vt, soc, pbat, pfuel, weng)  # fmt: skip
+                      fgrav, grade, c.vl, eta, feas, vt, soc, pbat, pfuel, weng,
+                      (ledger["regen"] - regen0) / dtu)  # fmt: skip
         t = t1
         v = v1
         a_prev = a

@@ -82,6 +82,11 @@ def status_line(summary: dict[str, Any]) -> str:
             f"{_num(summary.get('max_speed_deficit_kmh'))} km/h, "
             f"{_num(summary.get('distance_short_m'))} m short"
         )
+    if status == "battery empty":
+        return (
+            f"the battery ran empty (state of charge {_num(summary.get('soc_final'))} at the "
+            "end): give a larger battery or a higher initial_soc"
+        )
     if status == "over limit":
         return (
             f"above a speed limit by up to {_num(summary.get('max_overspeed_kmh'))} km/h: a "

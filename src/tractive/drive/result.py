@@ -30,7 +30,9 @@ from tractive.physics.vehicle import Vehicle
 Scheme = Literal["exact", "euler"]
 
 
-STATUSES = ("ok", "stalled", "timeout", "overran stop", "trace-missed", "over limit")
+STATUSES = (
+    "ok", "stalled", "timeout", "overran stop", "trace-missed", "over limit", "battery empty",
+)  # fmt: skip
 """Trip statuses, in the order of the kernel's status codes (``records.STATUS_*``):
 
 * ``ok``: the route was driven to its end (every stop within 0.5 m), or every step of the
@@ -44,6 +46,9 @@ STATUSES = ("ok", "stalled", "timeout", "overran stop", "trace-missed", "over li
 * ``over limit`` (route): the vehicle was above a speed limit by more than
   ``records.OVERSPEED_TOL`` (0.36 km/h) where it starts: a lower limit closer than the vehicle
   can brake for even at its emergency deceleration; ``max_overspeed_kmh`` says by how much;
+* ``battery empty`` (electric powertrain): the state of charge went below 0 (the battery
+  gave what it did not hold: the auxiliaries, or the loss of a step that drained it), see
+  ``soc_final``; a cycle's missed samples then follow from it;
 * ``trace-missed`` (cycle): the vehicle could not follow the trace (traction, power or brake
   limit) in ``trace_missed_samples`` steps; ``max_speed_deficit_mps`` is the largest trace
   speed − vehicle speed, ``distance_short_m`` the cycle's distance not covered.
@@ -387,7 +392,7 @@ class Trip:
             "traction": r["ft"] * ds,
             "motor": r["ft"] * ds / r["eta"],
             "aux": self.vehicle.auxiliary_power * dt,
-            "regen": self.vehicle.regeneration_efficiency * r["feb"] * ds,
+            "regen": r["prec"] * dt,
             "battery": r["pbat"] * dt,
             "fuel": r["pfuel"] * dt,
         }

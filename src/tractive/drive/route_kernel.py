@@ -14,6 +14,7 @@ from tractive.physics.records import (
     PH_ACCEL,
     PH_COAST,
     PH_CRUISE,
+    STATUS_BATTERY_EMPTY,
     STATUS_OK,
     STATUS_OVER_LIMIT,
     STATUS_OVERRUN,
@@ -178,6 +179,8 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
                     peak_bat)  # fmt: skip
                 a_prev = 0.0
                 k += 1
+                if soc < 0.0 and status == STATUS_OK:  # the auxiliaries drained it
+                    status = STATUS_BATTERY_EMPTY
                 if dwell <= 1e-12:
                     dwell = 0.0
                     istop += 1
@@ -262,16 +265,20 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
                 ds *= nrep
                 dtu *= nrep
                 a = 0.0
+        regen0 = ledger["regen"]
         fb, feb, soc, pbat, pfuel, weng = book_powertrain(
             e, g, hy, ledger, voc, soc, fc_x, fc_eff, fc_gear, ds, dtu, ft, fb, feb, eta,
             v <= 0.0 and v1 <= 0.0, v, v1)  # fmt: skip
         book(c, ledger, acc, phase, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta)
+        prec = (ledger["regen"] - regen0) / dtu  # the step's regenerated power, W
+        if soc < 0.0 and status == STATUS_OK:  # drawn below empty
+            status = STATUS_BATTERY_EMPTY
         t += dtu
         s += ds
         h += dh if crossing else ds * sina
         if record:
             write_row(traj, k, t, s, v1, a, (a - a_prev) / dtu, phase, ft, fb, feb, froll, fair,
-                      fgrav, grade, vlim, eta, 1.0, vlim, soc, pbat, pfuel, weng)  # fmt: skip
+                      fgrav, grade, vlim, eta, 1.0, vlim, soc, pbat, pfuel, weng, prec)  # fmt: skip
         v = v1
         a_prev = a
         if v1 > vmax:
@@ -315,7 +322,7 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
             s += ds
             h += ds * sina
             write_row(traj, k, t, s, v1, a, (a - a_prev) / dtu, phase, ft, fb, feb, froll, fair,
-                      fgrav, grade, vlim, eta, 1.0, vlim, soc, pbat, pfuel, weng)  # fmt: skip
+                      fgrav, grade, vlim, eta, 1.0, vlim, soc, pbat, pfuel, weng, prec)  # fmt: skip
             k += 1
             if t > max_time:
                 status = STATUS_TIMEOUT

@@ -131,9 +131,9 @@ _COLUMN: dict[str, Callable[[Any], np.ndarray]] = {
     "friction_energy_j": lambda t: np.cumsum(_resistance(t) * _part(t, "ds")),
     "brake_energy_j": _work("fb"),
     "electric_brake_energy_j": _work("feb"),
-    "regenerated_energy_j": lambda t: np.cumsum(
-        t.vehicle.regeneration_efficiency * t.trajectory["feb"] * _part(t, "ds")
-    ),
+    # the ledger's regeneration of each step (ηrec·FEB·Δs, or what an electric drive returned
+    # to its battery: it was 0 for those, whose ηrec is the drive's loss model)
+    "regenerated_energy_j": _energy_of_power("prec"),
     "kinetic_energy_j": lambda t: _kinetic(t, t.vehicle.equivalent_mass),
     "translational_kinetic_energy_j": lambda t: _kinetic(t, t.vehicle.total_mass),
     "potential_energy_j": _work("fgrav"),

@@ -207,6 +207,7 @@ TRAJ = np.dtype(
             "soc",  # electric powertrain: state of charge at the end (0 without one)
             "pbat",  # electric powertrain: battery terminal power over the step, W
             "pfuel", "weng",  # combustion engine: fuel power (W), engine speed (rad/s, gears)
+            "prec",  # regenerated power to storage over the step (the ledger's regen), W
         )
     ],
     align=True,
@@ -222,11 +223,11 @@ STATUS_TIMEOUT = 2  # route: the end not reached within max_time
 STATUS_OVERRUN = 3  # route: stopped more than 0.5 m beyond a stop
 STATUS_TRACE_MISSED = 4  # cycle: at least one step ended off the trace
 STATUS_OVER_LIMIT = 5  # route: above a limit by > OVERSPEED_TOL (one it could not brake for)
+STATUS_BATTERY_EMPTY = 6  # electric powertrain: the state of charge went below 0
 OVERSPEED_TOL = 0.1  # m/s (0.36 km/h); the driver meets every limit it can brake for
 TRACE_TOL = 2.0 * 0.44704
-"""m/s: a cycle step is followed when |v − v_trace| <= this at its end: the EPA's drive-trace
-speed tolerance of 2 mi/h (40 CFR 86.115-78(b)(1), 40 CFR 1066.425(b)), so that a vehicle that a
-test driver could drive within the dynamometer tolerances does not count as missing the trace."""
+"""m/s: the EPA's drive-trace speed tolerance of 2 mi/h (40 CFR 86.115-78(b)(1), 1066.425(b)):
+a cycle step is followed when |v − v_trace| <= this at its end."""
 
 # ---- positions of the fields in the float views of the all-float records --------------------
 (L_TRACTION, L_MOTOR, L_ROLL, L_AIR, L_BRAKE, L_EBRAKE, L_REGEN, L_GRAV, L_AUX, L_DLOSS,
@@ -237,9 +238,9 @@ assert (LEDGER.names or ())[L_SHAFT] == "engine_shaft" and NLEDGER == 20
 A_TIME, A_DIST, A_TRACTION, A_MOTOR, A_FRICTION, A_BRAKE, A_AUX = range(7)
 NACC = len(PHASE.names or ())
 (R_T, R_S, R_V, R_A, R_J, R_PHASE, R_FT, R_FB, R_FEB, R_FROLL, R_FAIR, R_FGRAV, R_GRADE,
- R_VLIM, R_ETA, R_FEAS, R_VTARGET, R_SOC, R_PBAT, R_PFUEL, R_WENG) = range(21)  # fmt: skip
+ R_VLIM, R_ETA, R_FEAS, R_VTARGET, R_SOC, R_PBAT, R_PFUEL, R_WENG, R_PREC) = range(22)  # fmt: skip
 NREC = len(TRAJ.names or ())
-assert (TRAJ.names or ())[R_WENG] == "weng" and NREC == 21
+assert (TRAJ.names or ())[R_PREC] == "prec" and NREC == 22
 _RUN_NAMES: tuple[str, ...] = RUN.names or ()
 S_T, S_S, S_V, S_A = (_RUN_NAMES.index(n) for n in ("t", "s", "v", "a"))
 S_STATUS, S_VMAX, S_MISSED, S_DEFICIT, S_H = (
