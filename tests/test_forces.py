@@ -105,3 +105,38 @@ def test_force_diagram_table():
     assert eq["equilibrium_speed_mps"].is_monotonic_decreasing
     row = fd.table[fd.table["grade_fraction"] == 0.05]
     assert np.allclose(row["total_resistance_n"], row["resistance_n"] + row["gravity_force_n"])
+
+
+def _top_speed_of_a_run(vehicle, seconds: float = 1500.0) -> float:
+    """The speed a trip settles at after ``seconds`` behind an unreachable trace (300 km/h):
+    an independent value of the equilibrium speed, from the trip kernel's step physics."""
+    import tractive as tv
+    from tractive.drive.cycles import DriveCycle
+
+    t = np.arange(0.0, seconds + 1.0)
+    trace = DriveCycle(time=t, speed=np.full(t.size, 300 / 3.6), grade=np.zeros(t.size))
+    # dt 0.1 s: a step holds the battery's limit at the highest speed it can reach (v + a·dt)
+    return float(tv.follow_cycle(vehicle, trace, dt=0.1).to_pandas()["speed_mps"].iloc[-1])
+
+
+@pytest.mark.parametrize(
+    ("vehicle", "change", "limit"),
+    [
+        ("bev-car", {"discharge_power": 30e3}, "battery"),
+        ("hybrid-car", {}, "power"),
+        ("series-hybrid-car", {}, "engine (generator)"),
+        ("petrol-car", {}, "power"),
+    ],
+)
+def test_equilibrium_speed_is_where_the_trip_settles(vehicle, change, limit):
+    """Found by an audit: ``vmax`` took the max_power alone: a battery limited to 30 kW gave
+    248.9 km/h "limited by power" (the run settles near 134 km/h), a parallel hybrid the
+    motor's 53 kW (176 km/h, though its engine alone holds 194.7 km/h), an engine car's
+    auxiliaries were not taken from the engine's power. Validation against the speed the
+    trip kernel settles at behind an unreachable trace (its own step physics; the battery
+    cars' state of charge stays within the pack over the run)."""
+    base = preset(vehicle)
+    v = base.replace(battery=base.battery.model_copy(update=change)) if change else base
+    vmax, binds = F.equilibrium_speed(v, 0.0, with_limit=True)
+    assert binds == limit
+    assert _top_speed_of_a_run(v) == pytest.approx(vmax, rel=0.005)

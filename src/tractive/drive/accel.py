@@ -12,6 +12,7 @@ driver at full throttle). The limit that binds in each step is named with the Nu
 from __future__ import annotations
 
 import itertools
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,7 +23,7 @@ from tractive.drive.cycles import DriveCycle
 from tractive.drive.result import Trip
 from tractive.drive.trip import follow_cycle
 from tractive.errors import InfeasibleError, ParameterError
-from tractive.physics.forces import LIMITS, binding_limit, equilibrium_speed
+from tractive.physics.forces import binding_limit, equilibrium_speed, limit_names
 from tractive.physics.vehicle import Vehicle, load_vehicle
 from tractive.units import quantities
 
@@ -177,15 +178,16 @@ def _bands(
         overlap = np.clip(np.minimum(t[1:], t_hi) - np.maximum(t[:-1], t_lo), 0.0, None)
         total = float(overlap.sum())
         cum += total
+        names = limit_names(veh)
         shares = {
             _share_key(name): float(overlap[limits == name].sum() / total) if total > 0 else 0.0
-            for name in LIMITS
+            for name in names
         }
-        main = max(LIMITS, key=lambda n: shares[_share_key(n)])
+        main = max(names, key=lambda n: shares[_share_key(n)])
         rows.append(
             {
-                "from_kmh": lo * 3.6,
-                "to_kmh": hi * 3.6,
+                "from_kmh": round(lo * 3.6, 9),  # 120, not 119.99999999999999
+                "to_kmh": round(hi * 3.6, 9),
                 "time_s": total,
                 "cumulative_time_s": cum,
                 "limit": main,
@@ -197,7 +199,7 @@ def _bands(
 
 def _share_key(limit: str) -> str:
     """The column of the share of a band's time under ``limit``."""
-    return f"{limit.replace(' ', '_')}_limited_fraction"
+    return f"{re.sub(r'[^a-z0-9]+', '_', limit).strip('_')}_limited_fraction"
 
 
 def _time_at(t: np.ndarray, v: np.ndarray, speed: float) -> float:

@@ -121,8 +121,60 @@ def transmission_efficiency(vehicle: Vehicle, speed: ArrayLike) -> np.ndarray:
     return se[np.clip(i, 0, None)]
 
 
-LIMITS = ("power", "motor force", "effort curve", "adhesion")
+LIMITS = ("power", "motor force", "effort curve", "adhesion", "battery")
 """The traction limits of :func:`traction_limit_parts`, in the order of its columns."""
+
+
+def _packed(vehicle: Vehicle) -> Any:
+    """The vehicle's VEHICLE record (packed once per vehicle): the propulsion limits as the
+    trip kernels take them."""
+    from tractive.physics.records import pack_vehicle  # the one packing module
+
+    return pack_vehicle(vehicle).params[0]
+
+
+def _propulsion_power(vehicle: Vehicle) -> float:
+    """The propulsion power P (W) of the steady-state limits: the kernels' (Pmax; an engine
+    car's engine power less the auxiliaries, at most Pmax; a series hybrid's motor), and for
+    a parallel hybrid its engine's less the auxiliaries: its charge-sustaining energy
+    management leaves the battery nothing to give on balance (the motor's boost lasts as long
+    as a small battery does)."""
+    p = _packed(vehicle)
+    if int(p["hy_mode"]) == 2:
+        return float(p["fc_pmax"]) - float(p["paux"])
+    return float(p["pmax"])
+
+
+def battery_force_limit(vehicle: Vehicle, speed: ArrayLike) -> np.ndarray:
+    """The motor-side force the battery can feed at a steady speed v (m/s), N (inf without an
+    electric powertrain and for a parallel hybrid, whose engine drives the shaft): the drive's
+    input F·v + Ploss(F, v) within the battery's discharge limit min(Pdis, Voc²/(4R)) at its
+    initial state of charge (0 when empty; 0 for a series hybrid, which sustains its charge
+    from the generator's ηgen·Pe), less the auxiliaries; the kernels' electric limit
+    (``drive._kernel_common.electric_limits``) at a constant speed."""
+    p = _packed(vehicle)
+    v = np.asarray(speed, dtype=float)
+    mode = int(p["hy_mode"])
+    if not p["ev_on"] or mode == 2:
+        return np.full(v.shape, np.inf)
+    soc, r = float(p["bat_soc0"]), float(p["bat_r"])
+    voc = float(vehicle.battery.ocv(soc))  # type: ignore[union-attr]
+    pb = min(float(p["bat_pdis"]), voc * voc / (4.0 * r)) if soc > 0.0 and mode == 0 else 0.0
+    pgen = float(p["hy_eta_gen"]) * float(p["fc_pmax"]) if mode == 1 else 0.0
+    rest = pb + pgen - float(p["paux"])
+    if int(p["ev_kind"]) == 0:  # the loss model: the root of c_cu·F² + v·F = rest − c_fe·v − P0
+        c_cu = float(p["ev_c_cu"])
+        room = rest - float(p["ev_c_fe"]) * v - float(p["ev_p0"])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            fm = np.where(room > 0.0, 2.0 * room / (v + np.sqrt(v * v + 4.0 * c_cu * room)), 0.0)
+        return np.asarray(fm, dtype=float)
+    drive, pref = vehicle.electric_drive, float(p["ev_pref"])  # a map: bisection on F
+    lo, hi = np.zeros(v.shape), np.full(v.shape, 1e7)
+    for _ in range(80):
+        mid = 0.5 * (lo + hi)
+        ok = mid * v + drive.loss(mid, v, pref) <= rest  # type: ignore[union-attr]
+        lo, hi = np.where(ok, mid, lo), np.where(ok, hi, mid)
+    return lo
 
 
 @quantities("speed", "grade")
@@ -130,34 +182,50 @@ def traction_limit_parts(
     vehicle: Vehicle, speed: ArrayLike, grade: ArrayLike = 0.0
 ) -> dict[str, np.ndarray]:
     """Each limit of the traction force at speed v on a grade, N (inf where it does not apply):
-    ``power`` ηT(v)·Pmax/v (seed §2.2.1), ``motor force`` the drive-line limit
-    ``max_tractive_force`` (and an electric drive's ``max_force``), ``effort curve`` the
-    tabulated tractive effort, ``adhesion`` μ(v) × the driven-axle load
-    (:func:`tractive.physics.adhesion.adhesion_force`). A battery's power limit, which depends
-    on its state of charge, is not among them (the trip kernels apply it step by step)."""
+    ``power`` ηT(v)·P/v (seed §2.2.1) with the steady propulsion power P (Pmax; an engine
+    car's engine power less the auxiliaries, at most Pmax; a parallel hybrid's engine less
+    the auxiliaries: :func:`_propulsion_power`), ``motor force`` the drive-line limit
+    ``max_tractive_force`` (and an electric drive's ``max_force`` and a map's torque limit),
+    ``effort curve`` the tabulated tractive effort, ``adhesion`` μ(v) × the driven-axle load
+    (:func:`tractive.physics.adhesion.adhesion_force`), ``battery`` ηT·:func:`battery_force_limit`
+    (the battery's discharge limit at its initial state of charge)."""
     v = np.asarray(speed, dtype=float)
     shape = np.broadcast_shapes(v.shape, np.shape(grade))
-    power = traction_force(v, vehicle.max_power, transmission_efficiency(vehicle, v))
-    fm = motor_force_limit_of(vehicle.max_tractive_force)
+    eta = transmission_efficiency(vehicle, v)
+    power = traction_force(v, _propulsion_power(vehicle), eta)
+    fm = np.full(v.shape, motor_force_limit_of(vehicle.max_tractive_force))
     drive = getattr(vehicle, "electric_drive", None)
-    if drive is not None and drive.max_force is not None:  # the kernels cap at it too
-        fm = min(fm, drive.max_force)
+    if drive is not None and vehicle.battery is not None:  # the kernels cap at these too
+        if drive.max_force is not None:
+            fm = np.minimum(fm, drive.max_force)
+        fm = np.minimum(fm, eta * drive.force_limit(v))
     cv, cf = vehicle.curve_arrays()
     curve = np.interp(v, cv, cf) if cv.size else np.full(v.shape, np.inf)
     adhesion = adhesion_force(vehicle.adhesion, vehicle.total_mass, v, grade)
-    parts = (power, np.full(v.shape, fm), curve, adhesion)
+    battery = eta * battery_force_limit(vehicle, v)
+    parts = (power, fm, curve, adhesion, battery)
     return {k: np.broadcast_to(x, shape).astype(float) for k, x in zip(LIMITS, parts, strict=True)}
+
+
+def limit_names(vehicle: Vehicle) -> tuple[str, ...]:
+    """The names of the traction limits of ``vehicle``, in the order of :data:`LIMITS`: a
+    series hybrid's electric supply is the engine's generator, not its battery."""
+    if vehicle.hybrid == "series":
+        return (*LIMITS[:-1], "engine (generator)")
+    return LIMITS
 
 
 @quantities("speed", "grade")
 def binding_limit(vehicle: Vehicle, speed: ArrayLike, grade: ArrayLike = 0.0) -> Any:
     """The name of the traction limit that binds at speed v on a grade (one of :data:`LIMITS`;
-    the first of equal ones): a string for scalars, an array of strings otherwise."""
+    the first of equal ones; a series hybrid's ``battery`` part is named "engine
+    (generator)"): a string for scalars, an array of strings otherwise."""
     parts = traction_limit_parts(vehicle, speed, grade)
     which = np.argmin(np.stack(list(parts.values())), axis=0)
+    names = limit_names(vehicle)
     if np.ndim(which) == 0:
-        return LIMITS[int(which)]
-    return np.array(LIMITS, dtype=object)[which]
+        return names[int(which)]
+    return np.array(names, dtype=object)[which]
 
 
 @quantities("speed", "grade")
