@@ -635,3 +635,22 @@ def test_the_summary_file_is_strict_json(tmp_path):
 
     data = json.loads(text, parse_constant=refuse)
     assert data["tank_energy_kwh_per_pkm"] is None
+
+
+@pytest.mark.parametrize("name", ["petrol-car", "bev-car", "hybrid-car"])
+def test_efficiencies_of_a_powertrain_model_are_the_runs(name):
+    """Found by an audit: a vehicle with an engine or battery model printed the chain's
+    constants (petrol-car 0.23 tank-to-wheel where its map ran at 0.29): now WT over the tank
+    and primary energy of the run, the same in a batch."""
+    trip = T.follow_cycle(name, "udds")
+    s = trip.summary()
+    wt = trip.ledger.traction_energy
+    assert s["tank_to_wheel"] == pytest.approx(wt / trip.tank_energy, rel=1e-12)
+    assert s["well_to_wheel"] == pytest.approx(wt / trip.primary_energy, rel=1e-12)
+    row = T.follow_cycle_many([name], "udds").iloc[0]
+    assert row["tank_to_wheel"] == pytest.approx(s["tank_to_wheel"], rel=1e-9)
+    assert row["well_to_wheel"] == pytest.approx(s["well_to_wheel"], rel=1e-9)
+    generic = T.follow_cycle("car", "udds")
+    assert generic.summary()["tank_to_wheel"] == pytest.approx(
+        generic.chain.tank_to_wheel(generic.transmission_efficiency)
+    )

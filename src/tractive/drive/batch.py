@@ -308,6 +308,12 @@ def batch_table(
     eta_t = lg.transmission_efficiency
     pax = np.broadcast_to(np.asarray(passengers, dtype=float), (n,))
     with np.errstate(divide="ignore", invalid="ignore"):
+        prim = np.where(electric & ~engine, lg.wall_energy, tank) / wtt
+        # a powertrain model's run: its own WT over tank and primary energy (Trip's rule)
+        model = electric | engine
+        wt = lg.traction_energy
+        ttw_run = np.where(model, np.where(tank > 0, wt / tank, np.nan), ttw * eta_t)
+        wtw_run = np.where(model, np.where(prim > 0, wt / prim, np.nan), wtt * ttw * eta_t)
         df = pd.DataFrame(
             {
                 "status": pd.Categorical.from_codes(
@@ -319,14 +325,12 @@ def batch_table(
                 **_maxima(runs, electric),
                 **lg.columns(),
                 "tank_energy_kwh": tank / J_PER_KWH,
-                "primary_energy_kwh": np.where(electric & ~engine, lg.wall_energy, tank)
-                / wtt
-                / J_PER_KWH,
+                "primary_energy_kwh": prim / J_PER_KWH,
                 "tank_energy_kwh_per_km": tank / J_PER_KWH / (dist / 1000.0),
                 "tank_energy_kwh_per_pkm": tank / J_PER_KWH / (dist / 1000.0 * pax),
                 "transmission_efficiency": eta_t,
-                "tank_to_wheel": ttw * eta_t,
-                "well_to_wheel": wtt * ttw * eta_t,
+                "tank_to_wheel": ttw_run,
+                "well_to_wheel": wtw_run,
             }
         )
         if kind == "route":

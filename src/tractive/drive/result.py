@@ -317,8 +317,7 @@ class Trip:
         out["energy_chain"] = self.chain.name
         eta = self.transmission_efficiency
         out["transmission_efficiency"] = eta
-        out["tank_to_wheel"] = self.chain.tank_to_wheel(eta)
-        out["well_to_wheel"] = self.chain.well_to_wheel(eta)
+        out["tank_to_wheel"], out["well_to_wheel"] = self.chain_efficiencies()
         if self.kind == "route":
             out["max_stop_error_m"] = self.stop_error
             out["max_overspeed_kmh"] = float(self.run["overspeed"][0]) * 3.6
@@ -337,6 +336,22 @@ class Trip:
             for key in ("wall_energy_kwh", "charger_loss_energy_kwh", "energy_wall_kwh_per_100km"):
                 out.pop(key, None)
         return out
+
+    def chain_efficiencies(self) -> tuple[float, float]:
+        """(tank-to-wheel, well-to-wheel) efficiency (seed §2.4.4): the chain's
+        ηSV·ηM·ηT and ηWTT·ηSV·ηM·ηT (ηT of the run), or, for a vehicle with an engine or
+        battery model (whose losses the run computes, not the chain), the run's own: the
+        traction work at the wheel WT over the tank energy and over the primary energy (all
+        in: auxiliaries, idling, regeneration credited; NaN when the store gave nothing).
+        The chain's constants beside an engine map's result read as the run's (0.23 printed
+        where the map ran at 0.29)."""
+        eta = self.transmission_efficiency
+        if not (self.engine or self.electric):
+            return self.chain.tank_to_wheel(eta), self.chain.well_to_wheel(eta)
+        wt = float(self.ledger.traction_energy)
+        tank, prim = self.tank_energy, self.primary_energy
+        nan = float("nan")
+        return (wt / tank if tank > 0 else nan), (wt / prim if prim > 0 else nan)
 
     def ledger_columns(self) -> dict[str, float]:
         """The energy ledger's terms (:meth:`EnergyLedger.columns`: kWh, the balance residual
