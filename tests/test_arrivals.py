@@ -329,3 +329,15 @@ def test_overflow_probability_agrees_with_the_summed_tail_up_to_the_largest_mean
     k = int(mu + z * math.sqrt(mu))
     got = float(overflow_probability(mu, 1.0, k))
     assert got == pytest.approx(_tail_by_sum(k, mu), rel=1e-6)
+
+
+def test_plots_of_large_counts_draw_a_bounded_number_of_points(tmp_path):
+    """Found by an audit: ``tractive queue --buffer 1e12 --plot`` drew one point per vehicle
+    (149 GiB); a count axis now has at most MAX_POINTS points, its ends included."""
+    from tractive.plots import arrivals as PA
+
+    axis = PA._axis(10**12)
+    assert axis.size <= PA.MAX_POINTS and axis[0] == 0 and axis[-1] == 10**12
+    assert PA._axis(50).tolist() == list(range(51))
+    PA.plot_queue_overflow(1e5 / 3600, [30.0], max_buffer=10**12, path=str(tmp_path / "q.png"))
+    assert (tmp_path / "q.png").stat().st_size > 5000

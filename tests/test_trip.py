@@ -15,6 +15,7 @@ import pytest
 
 import tractive as T
 from tractive import kernel as K
+from tractive.errors import RoundedInputWarning
 from tractive.physics.energy import J_PER_KWH
 
 G = 9.80665
@@ -654,3 +655,16 @@ def test_efficiencies_of_a_powertrain_model_are_the_runs(name):
     assert generic.summary()["tank_to_wheel"] == pytest.approx(
         generic.chain.tank_to_wheel(generic.transmission_efficiency)
     )
+
+
+def test_a_step_coarser_than_the_cycle_samples_warns():
+    """Found by an audit: WLTC at dt 10 s lost 7 % of its traction work with status ok."""
+    with pytest.warns(RoundedInputWarning, match=r"dt: 10 s is coarser than the samples"):
+        T.follow_cycle("car", "wltc", dt=10.0)
+    with pytest.warns(RoundedInputWarning, match="coarser"):
+        T.follow_cycle_many("car", "udds", dt=2.0, rolling_coefficient=np.array([0.01, 0.012]))
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        T.follow_cycle("car", "udds", dt=1.0)

@@ -113,3 +113,42 @@ def test_replace_validates():
     assert v.with_passengers(10).passengers == 10
     with pytest.raises(ParameterError, match="passengers"):
         v.with_passengers(10_000)
+
+
+@pytest.mark.parametrize(
+    ("change", "field"),
+    [
+        ({"axles": 4}, "axles"),
+        ({"adhesion_coefficient": 0.7, "surface": "wet"}, "surface"),
+        ({"regeneration_share": 1.0, "regeneration_efficiency": 1.0}, "regeneration_share"),
+        ({"transmission_efficiency": 0.3,
+          "transmission_stages": [{"from": "0 km/h", "efficiency": 0.9}]},
+         "transmission_efficiency"),
+    ],
+)  # fmt: skip
+def test_keys_that_do_nothing_or_contradict_are_refused(change, field):
+    """Found by an audit: each was accepted and ignored (axles without a per-axle Davis term,
+    a surface beside the coefficient that replaces it, a stage table beside the efficiency it
+    replaces) or gave a wrong number (a petrol car "regenerated" into its fuel tank)."""
+    base = preset("car")  # petrol, no battery
+    with pytest.raises(ParameterError, match=rf"^{field}:"):
+        base.replace(**change)
+
+
+def test_a_chain_of_another_carrier_is_refused():
+    """A diesel bus with the grid chain was costed as grid electricity."""
+    import tractive as tv
+
+    bus = preset("urban-bus").replace(energy_chain="grid-thermal")
+    with pytest.raises(ParameterError, match=r"^energy_chain: 'grid-thermal' is a chain of"):
+        tv.simulate(bus, "demo-urban").summary()
+
+
+def test_a_written_vehicle_with_a_coefficient_or_stages_loads_again(tmp_path):
+    """``to_toml`` leaves out the keys the coefficient and the stages replace."""
+    for v in (preset("urban-bus"), preset("car").replace(adhesion_coefficient=0.7)):
+        path = tmp_path / f"{v.name}.toml"
+        v.to_toml(path)
+        again = Vehicle.from_toml(path)
+        assert again.stage_arrays()[1].tolist() == v.stage_arrays()[1].tolist()
+        assert again.adhesion == v.adhesion

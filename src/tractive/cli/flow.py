@@ -138,8 +138,11 @@ def queue_cmd(
         extra = (("Monte Carlo P(n > NB)", interval, f"{mc.confidence:.0%} CI"),)
     if plot is not None:
         from tractive.plots.arrivals import plot_queue_overflow
+        from tractive.traffic.arrivals import MAX_MEAN_COUNT
 
-        plot_queue_overflow(lam, [tr / 2, tr, 2 * tr], path=str(plot))
+        # half and twice the red time beside it, where the Poisson tail is still accurate
+        reds = [x for x in (tr / 2, tr, 2 * tr) if x == tr or lam * x <= MAX_MEAN_COUNT]
+        plot_queue_overflow(lam, reds, path=str(plot))
     _report("Queue at a red light", rep, as_json, plot, extra)
 
 

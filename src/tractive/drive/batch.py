@@ -16,7 +16,7 @@ import pandas as pd
 
 from tractive._progress import terminal_bar
 from tractive.drive.cycle_kernel import cycle_many
-from tractive.drive.cycles import DriveCycle, load_cycle
+from tractive.drive.cycles import DriveCycle, load_cycle, warn_coarse_step
 from tractive.drive.options import DriverOptions, check_dt
 from tractive.drive.result import STATUSES, Trip, chain_for, kernel_ledger
 from tractive.drive.route import Route, load_route
@@ -192,6 +192,7 @@ def follow_cycle_many(
     """Follow one drive cycle with many vehicle variants in parallel (see :func:`simulate_many`)."""
     cyc = load_cycle(cycle)
     dt = check_dt(dt)
+    warn_coarse_step(cyc, dt)
     vs, fields, n, label = _variants(vehicles, variations)
     vr = R.pack_vehicles(fields, n, vs)
     samples = R.pack_cycle(cyc)
@@ -270,6 +271,16 @@ def _maxima(runs: np.ndarray, electric: np.ndarray) -> dict[str, np.ndarray]:
     }
 
 
+def _efficiencies(model: Any, wt: Any, tank: Any, prim: Any, ttw: Any, wtt: Any) -> tuple[Any, Any]:
+    """(tank-to-wheel, well-to-wheel) of each run (:meth:`Trip.chain_efficiencies`): the
+    chain's ``ttw`` (ηSV·ηM·ηT) and ``wtt``·``ttw``, or with a powertrain model (``model``) the
+    run's WT over the tank and the primary energy."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ttw_run = np.where(model, np.where(tank > 0, wt / tank, np.nan), ttw)
+        wtw_run = np.where(model, np.where(prim > 0, wt / prim, np.nan), wtt * ttw)
+    return ttw_run, wtw_run
+
+
 def batch_table(
     vehicles: np.ndarray,
     runs: np.ndarray,
@@ -303,17 +314,12 @@ def batch_table(
     tank = np.where(electric, lg.battery_energy, tank)
     engine = vehicles["fc_on"] == 1
     tank = np.where(engine, lg.fuel_energy, tank)
-    dist = runs["s"]
-    time = runs["t"]
-    eta_t = lg.transmission_efficiency
+    dist, time, eta_t = runs["s"], runs["t"], lg.transmission_efficiency
     pax = np.broadcast_to(np.asarray(passengers, dtype=float), (n,))
     with np.errstate(divide="ignore", invalid="ignore"):
         prim = np.where(electric & ~engine, lg.wall_energy, tank) / wtt
-        # a powertrain model's run: its own WT over tank and primary energy (Trip's rule)
-        model = electric | engine
-        wt = lg.traction_energy
-        ttw_run = np.where(model, np.where(tank > 0, wt / tank, np.nan), ttw * eta_t)
-        wtw_run = np.where(model, np.where(prim > 0, wt / prim, np.nan), wtt * ttw * eta_t)
+        ttw_run, wtw_run = _efficiencies(electric | engine, lg.traction_energy, tank, prim,
+                                         ttw * eta_t, wtt)  # fmt: skip
         df = pd.DataFrame(
             {
                 "status": pd.Categorical.from_codes(

@@ -11,6 +11,7 @@ from __future__ import annotations
 import csv
 import io
 import tomllib
+import weakref
 from dataclasses import dataclass, replace
 from functools import cache
 from importlib import resources
@@ -257,3 +258,27 @@ def load_cycle(spec: str | Path | DriveCycle) -> DriveCycle:
         field="cycle",
     )
     return cycle
+
+
+_SPACING: weakref.WeakKeyDictionary[DriveCycle, float] = weakref.WeakKeyDictionary()
+
+
+def warn_coarse_step(cycle: DriveCycle, dt: float) -> None:
+    """Warn (:class:`~tractive.errors.RoundedInputWarning`) when the time step ``dt`` (s) is
+    coarser than the cycle's samples: the trace is then followed at every dt only, and the
+    distance and energies are not the test's (WLTC at dt 10 s: traction −7 %, status ok)."""
+    import warnings
+
+    from tractive.errors import RoundedInputWarning
+
+    spacing = _SPACING.get(cycle)
+    if spacing is None:  # (the trace is frozen: its smallest spacing once)
+        spacing = _SPACING[cycle] = float(np.min(np.diff(cycle.time)))
+    if dt > spacing * (1.0 + 1e-9):
+        warnings.warn(
+            f"dt: {dt:g} s is coarser than the samples of cycle {cycle.name} ({spacing:g} s): "
+            f"the trace is followed at every {dt:g} s only, its distance and energies are not "
+            f"the cycle's; use dt <= {spacing:g} s",
+            RoundedInputWarning,
+            stacklevel=3,
+        )

@@ -15,6 +15,7 @@ from tractive.drive import trip_columns as C
 from tractive.drive.cycles import DriveCycle
 from tractive.drive.route import Route
 from tractive.drive.trip_columns import PHASES as PHASES  # the kernel's phase names
+from tractive.errors import ParameterError
 from tractive.physics import records as R
 from tractive.physics.energy import (
     DEFAULT_CHAIN,
@@ -56,8 +57,16 @@ STATUSES = (
 
 
 def chain_for(vehicle: Vehicle) -> EnergyChain:
-    """The energy chain of a vehicle (its own, or the default of its energy carrier)."""
-    return energy_chain(vehicle.energy_chain or DEFAULT_CHAIN[vehicle.energy_carrier])
+    """The energy chain of a vehicle (its own, or the default of its energy carrier); a chain
+    of another carrier is refused (a diesel bus was costed as grid electricity)."""
+    chain = energy_chain(vehicle.energy_chain or DEFAULT_CHAIN[vehicle.energy_carrier])
+    if chain.carrier != vehicle.energy_carrier:
+        raise ParameterError(
+            "energy_chain",
+            f"{vehicle.energy_chain!r} is a chain of {chain.carrier}, the vehicle "
+            f"{vehicle.name!r} has energy_carrier {vehicle.energy_carrier}",
+        )
+    return chain
 
 
 def kernel_ledger(

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from tractive.drive.cycle_kernel import cycle_trip
-from tractive.drive.cycles import DriveCycle, load_cycle
+from tractive.drive.cycles import DriveCycle, load_cycle, warn_coarse_step
 from tractive.drive.options import DriverOptions, Scheme, check_dt, dt_checked
 from tractive.drive.result import Trip
 from tractive.drive.route import Route, load_route
@@ -208,6 +208,7 @@ def follow_cycle(
     veh = load_vehicle(vehicle)
     cyc = load_cycle(cycle)
     dt = dt_checked(dt)
+    warn_coarse_step(cyc, dt)
     opts = (_SCHEME_OPTIONS.get(scheme) if head_wind == 0.0 else None) or DriverOptions(
         scheme=scheme, head_wind=head_wind
     )

@@ -145,6 +145,7 @@ def _propulsion_power(vehicle: Vehicle) -> float:
     return float(p["pmax"])
 
 
+@quantities("speed")
 def battery_force_limit(vehicle: Vehicle, speed: ArrayLike) -> np.ndarray:
     """The motor-side force the battery can feed at a steady speed v (m/s), N (inf without an
     electric powertrain and for a parallel hybrid, whose engine drives the shaft): the drive's

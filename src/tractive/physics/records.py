@@ -226,8 +226,8 @@ STATUS_OVER_LIMIT = 5  # route: above a limit by > OVERSPEED_TOL (one it could n
 STATUS_BATTERY_EMPTY = 6  # electric powertrain: the state of charge went below 0
 OVERSPEED_TOL = 0.1  # m/s (0.36 km/h); the driver meets every limit it can brake for
 TRACE_TOL = 2.0 * 0.44704
-"""m/s: the EPA's drive-trace speed tolerance of 2 mi/h (40 CFR 86.115-78(b)(1), 1066.425(b)):
-a cycle step is followed when |v − v_trace| <= this at its end."""
+"""m/s: a cycle step is followed when |v − v_trace| <= this at its end: the EPA's drive-trace
+tolerance of 2 mi/h (40 CFR 86.115-78(b)(1), 1066.425(b))."""
 
 # ---- positions of the fields in the float views of the all-float records --------------------
 (L_TRACTION, L_MOTOR, L_ROLL, L_AIR, L_BRAKE, L_EBRAKE, L_REGEN, L_GRAV, L_AUX, L_DLOSS,
@@ -243,11 +243,9 @@ NREC = len(TRAJ.names or ())
 assert (TRAJ.names or ())[R_PREC] == "prec" and NREC == 22
 _RUN_NAMES: tuple[str, ...] = RUN.names or ()
 S_T, S_S, S_V, S_A = (_RUN_NAMES.index(n) for n in ("t", "s", "v", "a"))
-S_STATUS, S_VMAX, S_MISSED, S_DEFICIT, S_H = (
-    _RUN_NAMES.index(n) for n in ("status", "vmax", "missed", "deficit", "h")
-)
-S_STOPERR, S_STALLPOS, S_V0, S_DONE = (
-    _RUN_NAMES.index(n) for n in ("stop_error", "stall_pos", "v0", "done")
+S_STATUS, S_VMAX, S_MISSED, S_DEFICIT, S_H, S_STOPERR, S_STALLPOS, S_V0, S_DONE = (
+    _RUN_NAMES.index(n)
+    for n in ("status", "vmax", "missed", "deficit", "h", "stop_error", "stall_pos", "v0", "done")
 )
 """Positions of RUN fields (``trip.state[S_H]``)."""
 

@@ -6,7 +6,6 @@ Presets are TOML files in ``tractive/data/vehicles/`` with their sources.
 
 from __future__ import annotations
 
-import itertools
 from functools import cache
 from pathlib import Path
 from typing import Any, ClassVar, Literal
@@ -30,6 +29,7 @@ from tractive.physics.adhesion import (
     adhesion_law,
 )
 from tractive.physics.pairs import parse_pairs
+from tractive.physics.vehicle_keys import check_tables, check_vehicle_keys, written_keys
 from tractive.plausibility import (
     air_findings,
     battery_findings,
@@ -238,21 +238,9 @@ class Vehicle(TractiveModel):
 
     @model_validator(mode="after")
     def _consistency(self) -> Vehicle:
-        st = self.transmission_stages
-        if st:
-            if st[0][0] != 0.0:
-                raise ValueError("transmission_stages: the first stage must start at 0 km/h")
-            if any(b[0] <= a[0] for a, b in itertools.pairwise(st)):
-                raise ValueError("transmission_stages: stage speeds must increase")
-            if any(not (0 < e <= 1) for _, e in st):
-                raise ValueError("transmission_stages: each efficiency must be in (0, 1]")
-        cu = self.tractive_effort_curve
-        if cu:
-            if len(cu) < 2 or any(b[0] <= a[0] for a, b in itertools.pairwise(cu)):
-                raise ValueError("tractive_effort_curve: needs >= 2 points with increasing speed")
-            if any(f < 0 for _, f in cu):
-                raise ValueError("tractive_effort_curve: forces must be >= 0 N")
+        check_tables(self)
         self._check_road_load()
+        check_vehicle_keys(self)
         _pt.check_powertrain(self)
         _ = self.adhesion  # a surface the category has no law for is refused here
         if self.emergency_deceleration < self.service_deceleration:
@@ -454,7 +442,7 @@ class Vehicle(TractiveModel):
     def to_toml(self, path: str | Path | None = None) -> str:
         """TOML text with explicit SI units; written to ``path`` when given."""
         data: dict[str, Any] = {}
-        for key, value in self.model_dump().items():
+        for key, value in written_keys(self, self.model_dump()).items():
             if self.has_road_load and key in RESISTANCE_FIELDS:
                 continue  # not used (and not allowed) beside A, B, C
             if (value is None or (isinstance(value, tuple) and not value)) or (

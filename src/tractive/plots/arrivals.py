@@ -65,6 +65,18 @@ def plot_headway_pdf(
     return finish(fig, path)
 
 
+MAX_POINTS = 2001
+"""Most counts drawn on a curve of counts: beyond, evenly spaced integers (a buffer axis to
+1e12 vehicles took 149 GiB as one point per vehicle)."""
+
+
+def _axis(n_max: int) -> np.ndarray:
+    """The integer counts 0..n_max drawn: all of them, or MAX_POINTS evenly spaced."""
+    if n_max < MAX_POINTS:
+        return np.arange(n_max + 1)
+    return np.unique(np.round(np.linspace(0, n_max, MAX_POINTS)).astype(np.int64))
+
+
 def plot_arrivals_pmf(
     arrival_rate: float, durations: float | Sequence[float], path: str | None = None
 ) -> Any:
@@ -73,7 +85,7 @@ def plot_arrivals_pmf(
     times = _values(durations, "durations")
     means = [float(arrivals.arrivals_mean(arrival_rate, t)) for t in times]
     n_max = max(math.ceil(mu + 5.0 * math.sqrt(mu) + 5.0) for mu in means)
-    n = np.arange(n_max + 1)
+    n = _axis(n_max)
     fig, ax = plt.subplots(figsize=(7.5, 4.5))
     marker_size = 5.0 if n_max <= 60 else 2.5
     for t, mu in zip(times, means, strict=True):
@@ -121,7 +133,7 @@ def plot_queue_overflow(
     ):
         raise ParameterError("max_buffer", f"must be an integer >= 1, got {max_buffer!r}")
     nb_max = int(max_buffer)
-    nb = np.arange(nb_max + 1)
+    nb = _axis(nb_max)
     fig, ax = plt.subplots(figsize=(7.5, 4.5))
     floor = 1e-300
     lowest = 1.0
