@@ -195,3 +195,32 @@ def test_rail_inputs_out_of_range_are_refused(call, field):
 
     with pytest.raises(ParameterError, match=rf"^{field}:"):
         call(R)
+
+
+@pytest.mark.parametrize(
+    ("call", "field"),
+    [
+        (lambda: C.min_spacing_capacity_closed_form(-5, 3, 5, 3), "reaction_time"),
+        (lambda: C.min_spacing_capacity_closed_form(0.5, 0, 5, 3), "emergency_deceleration"),
+        (lambda: C.min_spacing_capacity_closed_form(0.5, 3, 5, -3), "vehicle_length"),
+        (lambda: C.min_spacing_critical_speed(-3, 5, 3), "emergency_deceleration"),
+        (lambda: C.numeric_capacity(lambda v: v, -5), "line_speed"),
+    ],
+)
+def test_spacing_capacity_inputs_out_of_range_are_refused(call, field):
+    """Found by an audit: -876.9 veh/h from a negative reaction time, a ZeroDivisionError
+    for aE = 0, NaN for L < 0, a capacity of -5 for a negative line speed."""
+    with pytest.raises(ParameterError, match=rf"^{field}:"):
+        call()
+
+
+def test_signal_capacity_bounds_and_message():
+    from tractive.traffic.los import signal_capacity
+
+    with pytest.raises(ParameterError, match=r"effective_green: must be <= cycle_length 90 s"):
+        signal_capacity(0.5, 100.0, 90.0)
+    with pytest.raises(ParameterError, match=r"^lanes: must be a whole number"):
+        signal_capacity(0.5, 30.0, 90.0, lanes=1.5)
+    with pytest.raises(ParameterError, match=r"^saturation_flow:"):
+        signal_capacity(1e9 / 3600.0, 30.0, 90.0)  # a unit slip
+    assert float(signal_capacity(0.5, 30.0, 90.0, lanes=2)) == pytest.approx(2 * 0.5 * 30 / 90)

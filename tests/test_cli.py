@@ -298,3 +298,15 @@ def test_table_headers_are_words_with_the_unit_in_brackets():
     out = run("presets", "--kind", "routes").stdout
     assert "length [m]" in out and "ercent" not in out and "_" not in out.split("\n")[2]
     assert "min_grade_percent" in as_json("presets", "--kind", "routes")["routes"][0]
+
+
+def test_arrivals_with_an_interval_twice_is_refused():
+    """The table's columns are named by interval: two of one name showed one (found by an
+    audit: ``--durations 10,10 s,20`` printed two columns)."""
+    res = run("arrivals", "--durations", "10,10 s,20")
+    assert res.exit_code == 2 and "durations: each interval once (given 10 s twice)" in res.output
+
+
+def test_a_directory_given_as_a_route_is_named_so(tmp_path):
+    res = run("run", "--vehicle", "car", "--route", str(tmp_path))
+    assert res.exit_code == 2 and "is a directory" in res.output

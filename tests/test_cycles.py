@@ -117,3 +117,14 @@ def test_the_cycle_follower_is_compiled_with_rounding_only_fastmath():
     from tractive.drive import cycle_kernel
 
     assert set(cycle_kernel.cycle_run.targetoptions["fastmath"]) == {"arcp", "contract"}
+
+
+def test_a_trace_faster_than_540_kmh_is_refused():
+    """A speed_mps column in km/h (500 = 1800 km/h) ran and only missed the trace."""
+    import numpy as np
+
+    from tractive.drive.cycles import DriveCycle
+    from tractive.errors import ParameterError
+
+    with pytest.raises(ParameterError, match=r"speed_mps\[1\]: must be <= 150 m/s"):
+        DriveCycle(time=np.array([0.0, 1.0]), speed=np.array([0.0, 500.0]), grade=np.zeros(2))

@@ -140,3 +140,22 @@ def test_equilibrium_speed_is_where_the_trip_settles(vehicle, change, limit):
     vmax, binds = F.equilibrium_speed(v, 0.0, with_limit=True)
     assert binds == limit
     assert _top_speed_of_a_run(v) == pytest.approx(vmax, rel=0.005)
+
+
+@pytest.mark.parametrize(
+    ("call", "field"),
+    [
+        (lambda: F.air_drag(10, 0.3, -2.2), "frontal_area"),
+        (lambda: F.rolling_resistance(10, -1000, 0.01), "total_mass"),
+        (lambda: F.traction_force(10, 1e5, 5.0), "transmission_efficiency"),
+        (lambda: F.traction_force(-5, 1e5), "speed"),
+        (lambda: F.traction_force(float("nan"), 1e5), "speed"),
+        (lambda: F.gravity_force(-1.0, 0.05), "total_mass"),
+        (lambda: F.gravity_force(1000.0, float("nan")), "grade"),
+    ],
+)
+def test_the_force_laws_refuse_inputs_out_of_range(call, field):
+    """Found by an audit: a negative area gave a negative drag, an efficiency of 5 a five-fold
+    traction, a negative or NaN speed inf."""
+    with pytest.raises(ParameterError, match=rf"^{field}:"):
+        call()

@@ -320,6 +320,8 @@ ROW_LABELS: dict[str, tuple[str, str]] = {
     "mean_arrivals": ("mean arrivals in red λ·TR", "veh"),
     "buffer_vehicles": ("buffer NB = ⌊LB/LV⌋", "veh"),
     "overflow_probability": ("P(n > NB)", ""),
+    "target_probability": ("target P(n > NB)", ""),
+    "meets_target": ("buffer meets the target", ""),
     "required_buffer_vehicles": ("buffer for the target", "veh"),
     "required_buffer_length_m": ("buffer length for the target", "m"),
 }

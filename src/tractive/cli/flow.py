@@ -27,6 +27,7 @@ from tractive.cli.common import (
     qty_list,
     rows_table,
 )
+from tractive.errors import ParameterError
 
 MAX_COUNT = 10_000
 """Largest n of the arrivals table (P(n) of a larger n is below any printable number for flows a
@@ -193,6 +194,10 @@ def arrivals_cmd(
     check_out_dir(plot, "plot")
     lam = qty(flow, "veh/h", "1/s", "arrival_rate")
     ts = qty_list(durations, "s", "s", "duration", max_items=20)
+    shown = [f"{t:g}" for t in ts]  # the table's columns (one per interval, as printed)
+    twice = sorted({x for x in shown if shown.count(x) > 1})
+    if twice:  # two columns of one name: the table showed one of them
+        raise ParameterError("durations", f"each interval once (given {twice[0]} s twice)")
     count(max_count, "max_count", 0, MAX_COUNT)
     result = arrivals_report(lam, ts, max_count)
     pmf = result["pmf"]  # one record per (n, duration), n first

@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from tractive._checks import check_grade, check_name
+from tractive.drive.route_csv import MAX_SPEED
 from tractive.errors import ParameterError, did_you_mean
 from tractive.io import files as _files
 from tractive.io.files import read_text
@@ -39,6 +40,10 @@ class CyclePhase(NamedTuple):
     name: str
     start: float
     end: float
+
+
+MAX_TRACE_SPEED = MAX_SPEED
+"""Fastest trace speed, m/s (540 km/h): the highest speed limit of routes."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,6 +78,14 @@ class DriveCycle:
             raise ParameterError("time_s", "times must be finite and increasing", w)
         if not np.all(np.isfinite(self.speed)) or np.any(self.speed < 0):
             raise ParameterError("speed_mps", "speeds must be finite and >= 0 m/s", w)
+        if np.any(self.speed > MAX_TRACE_SPEED):  # a unit slip (km/h in the m/s column)
+            i = int(np.argmax(self.speed > MAX_TRACE_SPEED))
+            raise ParameterError(
+                f"speed_mps[{i}]",
+                f"must be <= {MAX_TRACE_SPEED:g} m/s = {MAX_TRACE_SPEED * 3.6:g} km/h (got "
+                f"{self.speed[i]:g} m/s: km/h in the m/s column?)",
+                w,
+            )
         check_grade(self.grade, "grade", w)
         object.__setattr__(self, "phases", _checked_phases(self.phases, self.duration, w))
 

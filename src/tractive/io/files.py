@@ -231,7 +231,14 @@ def load_spec(
         return reader(text)
     if exists(text, file=True):
         return default(text)
-    obj = preset(text)
+    try:
+        obj = preset(text)
+    except UnknownPresetError:
+        if os.path.isdir(text):  # (was "unknown preset '/some/dir'")
+            raise ParameterError(
+                field, f"{text} is a directory; give a file or a preset name"
+            ) from None
+        raise
     if len(_PRESETS) >= 1024:  # bounded: names are user input
         _PRESETS.clear()
     _PRESETS[key] = obj

@@ -11,7 +11,7 @@ from typing import Any, Literal
 import numpy as np
 import pandas as pd
 
-from tractive._checks import check_grade
+from tractive._checks import check_grade, check_range
 from tractive.constants import STANDARD_GRAVITY
 from tractive.errors import InfeasibleError
 from tractive.physics.adhesion import adhesion_force
@@ -22,9 +22,18 @@ ArrayLike = Any
 
 
 def _angle(grade: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-    g = np.asarray(grade, dtype=float)
+    # finite (the ±50 % of the entry points, check_grade, is theirs: the steepest-grade
+    # search evaluates these laws up to 90°)
+    g = check_range(grade, "grade")
     cos_a = 1.0 / np.sqrt(1.0 + g * g)
     return cos_a, g * cos_a
+
+
+def _at_least_0(**values: tuple[Any, str]) -> None:
+    """Each ``name=(value, unit)`` finite and >= 0 (the pure laws were given a negative area or
+    mass, or an efficiency of 5, and returned a number)."""
+    for name, (value, unit) in values.items():
+        check_range(value, name, low=0.0, unit=unit)
 
 
 @quantities("speed", "max_power", "max_tractive_force")
@@ -38,7 +47,11 @@ def traction_force(
 
     At v = 0 the result is ``max_tractive_force`` (P/v never goes to infinity).
     """
-    v = np.asarray(speed, dtype=float)
+    v = check_range(speed, "speed", low=0.0, unit="m/s")
+    _at_least_0(max_power=(max_power, "W"))
+    check_range(transmission_efficiency, "transmission_efficiency", low=0.0, low_open=True,
+                high=1.0)  # fmt: skip
+    check_range(max_tractive_force, "max_tractive_force", low=0.0, unit="N", allow_inf=True)
     with np.errstate(divide="ignore"):
         f = np.asarray(transmission_efficiency, dtype=float) * max_power / v
     return np.minimum(np.where(v > 0, f, np.inf), max_tractive_force)
@@ -55,7 +68,9 @@ def rolling_resistance(
     grade: ArrayLike = 0.0,
 ) -> np.ndarray:
     """Froll = (r0 + k·v²)·FG·cos α, N, with FG = Mtot·g (seed §2.2.2)."""
-    v = np.asarray(speed, dtype=float)
+    v = check_range(speed, "speed", unit="m/s")
+    _at_least_0(total_mass=(total_mass, "kg"), rolling_coefficient=(rolling_coefficient, ""),
+                rolling_coefficient_quadratic=(rolling_coefficient_quadratic, "s²/m²"))  # fmt: skip
     cos_a, _ = _angle(grade)
     return (
         (rolling_coefficient + rolling_coefficient_quadratic * v * v)
@@ -75,7 +90,9 @@ def air_drag(
 ) -> np.ndarray:
     """Fair = ½·cx·ρ·S·v², N (seed §2.2.2); with a head wind w (m/s, negative for a tail
     wind) the air speed is v + w: Fair = ½·cx·ρ·S·(v + w)·|v + w|."""
-    va = np.asarray(speed, dtype=float) + head_wind
+    _at_least_0(drag_coefficient=(drag_coefficient, ""), frontal_area=(frontal_area, "m²"),
+                air_density=(air_density, "kg/m³"))  # fmt: skip
+    va = check_range(speed, "speed", unit="m/s") + check_range(head_wind, "head_wind", unit="m/s")
     return 0.5 * drag_coefficient * air_density * frontal_area * va * np.abs(va)
 
 
@@ -107,6 +124,7 @@ def road_load(
 @quantities("total_mass", "grade")
 def gravity_force(total_mass: float, grade: ArrayLike) -> np.ndarray:
     """Fgrav = Mtot·g·sin α, N (seed §2.2.1); negative downhill."""
+    _at_least_0(total_mass=(total_mass, "kg"))
     _, sin_a = _angle(grade)
     return total_mass * STANDARD_GRAVITY * sin_a
 

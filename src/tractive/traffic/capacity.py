@@ -84,12 +84,26 @@ def policy_flow(speed: ArrayLike, policy: SpacingPolicy, vehicle_length: float) 
     return float_or_array(f)
 
 
+def _check_spacing(emergency_deceleration: float, failure_deceleration: float,
+                   vehicle_length: float) -> None:  # fmt: skip
+    """aE in (0, MAX_DECELERATION], aF > 0 (inf: the brick wall), L > 0 (a negative aE gave a
+    negative capacity, L = 0 a division by zero)."""
+    check_range(emergency_deceleration, "emergency_deceleration", low=0.0, low_open=True,
+                high=MAX_DECELERATION, unit="m/s²")  # fmt: skip
+    check_range(vehicle_length, "vehicle_length", low=0.0, low_open=True, unit="m")
+    check_range(
+        failure_deceleration, "failure_deceleration", low=0.0, low_open=True, unit="m/s²",
+        allow_inf=True,
+    )  # fmt: skip
+
+
 @quantities("emergency_deceleration", "failure_deceleration", "vehicle_length")
 def min_spacing_critical_speed(
     emergency_deceleration: float, failure_deceleration: float, vehicle_length: float
 ) -> float:
     """v_crit = √(2·L·aE·aF/(aF − aE)), m/s (seed §2.5.3); inf when aF <= aE (no interior
     maximum: the flow grows with speed)."""
+    _check_spacing(emergency_deceleration, failure_deceleration, vehicle_length)
     ae, af, length = emergency_deceleration, failure_deceleration, vehicle_length
     if af <= ae:
         return float("inf")
@@ -125,13 +139,7 @@ def min_spacing_capacity(
     corrected form. When aF <= aE the flow grows with speed and the capacity is reached at
     ``line_speed`` (required then); likewise when v_crit > line_speed.
     """
-    check_range(emergency_deceleration, "emergency_deceleration", low=0.0, low_open=True,
-                high=MAX_DECELERATION, unit="m/s²")  # fmt: skip
-    check_range(vehicle_length, "vehicle_length", low=0.0, low_open=True, unit="m")
-    check_range(
-        failure_deceleration, "failure_deceleration", low=0.0, low_open=True, unit="m/s²",
-        allow_inf=True,
-    )  # fmt: skip
+    _check_spacing(emergency_deceleration, failure_deceleration, vehicle_length)
     if line_speed is not None:
         check_range(line_speed, "line_speed", low=0.0, low_open=True, unit="m/s")
     v_crit = min_spacing_critical_speed(
@@ -165,9 +173,14 @@ def min_spacing_capacity_closed_form(
 ) -> float:
     """Q = 1/(TE + √(2·L·(aF − aE)/(aE·aF))), veh/s, for aF > aE (derived in
     :func:`min_spacing_capacity`)."""
+    _check_spacing(emergency_deceleration, failure_deceleration, vehicle_length)
+    check_range(reaction_time, "reaction_time", low=0.0, unit="s")
     ae, af, length = emergency_deceleration, failure_deceleration, vehicle_length
     if not af > ae:
-        raise ParameterError("failure_deceleration", "must exceed emergency_deceleration here")
+        raise ParameterError(
+            "failure_deceleration",
+            f"must exceed emergency_deceleration {ae:g} m/s² here (got {af:g} m/s²)",
+        )
     term = 2.0 * length / ae if np.isinf(af) else 2.0 * length * (af - ae) / (ae * af)
     return float(1.0 / (reaction_time + np.sqrt(term)))
 
@@ -177,6 +190,7 @@ def numeric_capacity(
     flow_of_speed: Any, line_speed: float, speed_floor: float = 1e-3
 ) -> SpacingCapacity:
     """Maximise any flow function f(v) on (0, line_speed] numerically (bounded Brent), veh/s."""
+    check_range(line_speed, "line_speed", low=0.0, low_open=True, unit="m/s")
     if line_speed <= speed_floor:  # the whole range is below the search's floor: f(line_speed)
         q = float(flow_of_speed(line_speed))
         return SpacingCapacity(capacity=q, critical_speed=float(line_speed),

@@ -166,12 +166,20 @@ def signal_capacity(
     ``saturation_flow`` s per lane in veh/s (e.g. 1900 veh/h/lane = 0.528 veh/s),
     ``effective_green`` g and ``cycle_length`` C in s with 0 <= g <= C, ``lanes`` N >= 1.
     """
-    s = check_range(saturation_flow, "saturation_flow", low=0.0, unit="veh/s")
+    # bounds: a lane discharges at most one vehicle a second (3600 veh/h; HCM's base is
+    # 1900), and a signal cycle is at most an hour (HCM's are 30-180 s)
+    s = check_range(saturation_flow, "saturation_flow", low=0.0, high=1.0, unit="veh/s")
     g = check_range(effective_green, "effective_green", low=0.0, unit="s")
-    c = check_range(cycle_length, "cycle_length", low=0.0, low_open=True, unit="s")
-    n = check_range(lanes, "lanes", low=1.0)
+    c = check_range(cycle_length, "cycle_length", low=0.0, low_open=True, high=3600.0, unit="s")
+    n = check_range(lanes, "lanes", low=1.0, high=20.0)
+    if np.any(n != np.round(n)):
+        raise ParameterError("lanes", f"must be a whole number of lanes (got {n.flat[0]:g})")
     if not np.all(g <= c):
-        raise ParameterError("effective_green", "must be <= cycle_length")
+        i = int(np.argmax(~(g <= c)))
+        raise ParameterError(
+            "effective_green",
+            f"must be <= cycle_length {c.flat[i % c.size]:g} s (got {g.flat[i % g.size]:g} s)",
+        )
     return n * s * g / c
 
 

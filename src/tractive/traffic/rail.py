@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from tractive._checks import check_range, float_or_array
+from tractive._checks import MAX_DECELERATION, check_range, float_or_array
 from tractive.errors import ParameterError
 from tractive.traffic.capacity import SpacingCapacity
 from tractive.traffic.signalling import default
@@ -35,9 +35,8 @@ def block_length(line_speed: ArrayLike, emergency_deceleration: float, aspects: 
     full braking distance. With n aspects the braking distance is spread over n − 2 blocks:
     LB = vmax²/(2·aE·(n − 2))."""
     _check_aspects(aspects)
-    check_range(
-        emergency_deceleration, "emergency_deceleration", low=0.0, low_open=True, unit="m/s²"
-    )
+    check_range(emergency_deceleration, "emergency_deceleration", low=0.0, low_open=True,
+                high=MAX_DECELERATION, unit="m/s²")  # fmt: skip
     v = check_range(line_speed, "line_speed", low=0.0, unit="m/s")
     out = v * v / (2.0 * emergency_deceleration * (aspects - 2))
     return float_or_array(out)
@@ -52,9 +51,8 @@ def _check_aspects(aspects: Any) -> None:
 
 def _check_train(emergency_deceleration: float, train_length: float) -> None:
     """aE > 0 and LT > 0 (a negative deceleration gave a capacity, 0 a capacity of 0)."""
-    check_range(
-        emergency_deceleration, "emergency_deceleration", low=0.0, low_open=True, unit="m/s²"
-    )
+    check_range(emergency_deceleration, "emergency_deceleration", low=0.0, low_open=True,
+                high=MAX_DECELERATION, unit="m/s²")  # fmt: skip
     check_range(train_length, "train_length", low=0.0, low_open=True, unit="m")
 
 
@@ -121,7 +119,8 @@ def fixed_block_optimum(
 def _moving_block_separation(v: Any, decel: float, delay: float, margin: float) -> Any:
     """Moving-block separation behind a train, m: the braking distance with the system delay,
     TE·v + v²/(2aE), plus the safety margin (the CBTC headway and the station headway use it)."""
-    check_range(decel, "emergency_deceleration", low=0.0, low_open=True, unit="m/s²")
+    check_range(decel, "emergency_deceleration", low=0.0, low_open=True,
+                high=MAX_DECELERATION, unit="m/s²")  # fmt: skip
     check_range(delay, "system_delay", low=0.0, unit="s")
     check_range(margin, "safety_margin", low=0.0, unit="m")
     return stopping_distance(v, decel, delay) + margin
