@@ -134,6 +134,8 @@ def check_grade(grade: Any, field_name: str = "grade", where: str | None = None)
     """``grade`` (tan α, scalar or array) as a float array, or a ParameterError naming
     ``field_name`` unless every value is finite and within ±MAX_GRADE."""
     try:
+        if grade is None:  # (np.asarray(None, float) is NaN: "got nan %")
+            raise TypeError
         g = np.asarray(grade, dtype=float)
     except (TypeError, ValueError):
         raise ParameterError(field_name, f"expected numbers (got {grade!r})", where) from None

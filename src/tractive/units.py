@@ -157,7 +157,7 @@ def _text_value(value: str, unit: str, bare: str, field: str, where: str | None,
                 expected: str) -> float:  # fmt: skip
     """:func:`parse_quantity` of a text: the value in ``unit``, or a ParameterError saying
     why it cannot be read (an angle, the wrong dimension, a form pint would misread)."""
-    example = f"12 {_unit_text(bare)}".strip()
+    example = f"12 {_unit_text(bare)}" if _unit_text(bare) else "0.05 or 5 %"
     try:
         return _parse_text(value, unit, bare)[0]
     except AngleError:
@@ -215,7 +215,7 @@ def parse_quantity(
         If the value cannot be read, has the wrong dimension, or is not a finite number.
     """
     bare = bare_unit or unit
-    expected = f"a quantity in {_unit_text(bare) or 'units of 1'}"
+    expected = f"a quantity in {_unit_text(bare)}" if _unit_text(bare) else "a ratio"
     if isinstance(value, bool) or value is None:
         raise ParameterError(field, f"expected {expected}, got {value!r}", where)
     if isinstance(value, numbers.Real):
@@ -437,7 +437,7 @@ def parse_list(
     """Parse a comma-separated list of quantities, e.g. ``"0,5%,10%"`` (at most ``max_items``)."""
     items = [p.strip() for p in str(text).split(",")]
     if not any(items):
-        shown = _unit_text(bare_unit or unit) or "units of 1"
+        shown = _unit_text(bare_unit or unit) or "1 (ratios)"
         raise ParameterError(field, f"expected a comma-separated list of quantities in {shown}")
     if not all(items):  # "1,2,,3": a value left out by mistake, not a list of three
         raise ParameterError(field, f"item {items.index('') + 1} of {text!r} is empty")

@@ -259,7 +259,9 @@ class Trip:
     @property
     def wall_energy(self) -> float:
         """Energy from the wall that recharges what the cells gave, J (cells / ηcharger); 0
-        without the electric powertrain."""
+        without the electric powertrain. Net, like the cells' energy: negative for a trip
+        that ends with more in the battery than it started with (downhill), the wall energy
+        the next charge saves, and so is ``charger_loss_energy`` (the charger loss saved)."""
         return float(self.ledger.wall_energy)
 
     @property
