@@ -668,3 +668,9 @@ def test_a_step_coarser_than_the_cycle_samples_warns():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         T.follow_cycle("car", "udds", dt=1.0)
+
+
+def test_the_summary_records_the_head_wind():
+    """``cycle --json`` did not say which head wind it ran with."""
+    assert T.follow_cycle("car", "udds", head_wind=-5.0).summary()["head_wind_kmh"] == -18.0
+    assert T.simulate("electric-bus", "demo-urban").summary()["head_wind_kmh"] == 0.0

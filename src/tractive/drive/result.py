@@ -114,6 +114,7 @@ class Trip:
     cycle: DriveCycle | None = None
     dt: float = 0.1
     scheme: str = "exact"
+    head_wind: float = 0.0  # m/s, the run's (negative: tail wind)
     _frame: dict[str, Any] = field(default_factory=dict, repr=False)
 
     @property
@@ -309,6 +310,7 @@ class Trip:
             "distance_m": self.distance,
             "mean_speed_kmh": self.mean_speed * 3.6,
             "max_speed_kmh": self.max_speed * 3.6,
+            "head_wind_kmh": self.head_wind * 3.6,  # (the input, so that a run can be redone)
         }
         out.update(self.ledger_columns())
         tank, prim = self.tank_energy / J_PER_KWH, self.primary_energy / J_PER_KWH

@@ -177,7 +177,8 @@ def simulate(
     est = int(_estimate_steps(veh, rt, dt))
     traj = _run_chunks(step, est, int(opts.max_time / dt) + 10, progress)
     time_out_unfinished(run)  # the step budget ran out before the end (and max_time)
-    trip = Trip(veh, traj, run, led, acc[0], "route", route=rt, dt=dt, scheme=opts.scheme)
+    trip = Trip(veh, traj, run, led, acc[0], "route", route=rt, dt=dt, scheme=opts.scheme,
+                head_wind=opts.head_wind)  # fmt: skip
     if run["status"][0] == R.STATUS_STALLED and raise_on_stall:
         s = float(run["stall_pos"][0])
         grade = float(rt.grade_at(s))
@@ -219,7 +220,8 @@ def follow_cycle(
     traj = np.empty(n + 1, dtype=R.TRAJ)  # row 0: the initial record, then the kernel's rows
     k = cycle_trip(vr.params, vr.stages, vr.curve, vr.motors, R.pack_driver(opts), samples, dt,
                    run, led, acc, traj, n)  # fmt: skip
-    return Trip(veh, traj[: k + 1], run, led, acc[0], "cycle", cycle=cyc, dt=dt, scheme=scheme)
+    return Trip(veh, traj[: k + 1], run, led, acc[0], "cycle", cycle=cyc, dt=dt, scheme=scheme,
+                head_wind=opts.head_wind)  # fmt: skip
 
 
 @quantities("dt")
