@@ -278,3 +278,13 @@ def test_cli_cycle_prints_and_gives_kwh_per_100km_and_soc() -> None:
     assert "of which motor" in text and "of which inverter" in text
     car = runner.invoke(app, ["cycle", "--vehicle", "car", "--cycle", "udds"]).output
     assert "charger loss" not in car and "of which inverter" not in car
+
+
+def test_a_battery_that_runs_out_on_a_route_is_battery_empty_not_a_stall() -> None:
+    """Found by a review: a battery car running out on a route stood still and was reported
+    as unable to climb 0.0 % (InfeasibleError from simulate); the batch said "stalled"."""
+    low = ev(battery={"initial_soc": 0.01})
+    trip = simulate(low, "regional-line")
+    assert trip.status == "battery empty"
+    assert simulate(ev(), "demo-urban").status == "ok"
+    assert T.simulate_many([low], "regional-line")["status"].tolist() == ["battery empty"]

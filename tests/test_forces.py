@@ -159,3 +159,20 @@ def test_the_force_laws_refuse_inputs_out_of_range(call, field):
     traction, a negative or NaN speed inf."""
     with pytest.raises(ParameterError, match=rf"^{field}:"):
         call()
+
+
+@pytest.mark.parametrize("vehicle", ["hybrid-car", "series-hybrid-car", "bev-car", "petrol-car"])
+def test_the_acceleration_bands_take_the_full_throttle_limits(vehicle):
+    """Found by a review: the bands named the sustained limits, a hybrid's without its motor
+    boost (series hybrid at 70 km/h: "engine (generator)" at 2539 N where the run gave 4003 N).
+    Validation against the trip kernel's traction force at full throttle: within 1.5 %
+    of the least transient limit (the run holds each step's forces at its mean speed)."""
+    import tractive as tv
+
+    veh = preset(vehicle)
+    r = tv.acceleration_run(veh, "150 km/h").trip.to_pandas()
+    for kmh in (30.0, 70.0, 120.0):
+        i = int(np.argmax(r["speed_kmh"].to_numpy() >= kmh))
+        v, ft = float(r["speed_mps"].iloc[i - 1]), float(r["traction_force_n"].iloc[i])
+        limit = min(F.traction_limit_parts(veh, v, 0.0, steady=False).values())
+        assert ft == pytest.approx(float(limit), rel=0.015)

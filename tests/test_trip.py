@@ -641,13 +641,20 @@ def test_the_summary_file_is_strict_json(tmp_path):
 @pytest.mark.parametrize("name", ["petrol-car", "bev-car", "hybrid-car"])
 def test_efficiencies_of_a_powertrain_model_are_the_runs(name):
     """Found by an audit: a vehicle with an engine or battery model printed the chain's
-    constants (petrol-car 0.23 tank-to-wheel where its map ran at 0.29): now WT over the tank
-    and primary energy of the run, the same in a batch."""
+    constants (petrol-car 0.23 tank-to-wheel where its map ran at 0.29): now the run's WT over
+    tank + regenerated energy (below 1: WT over the net battery energy gave 1.35 on UDDS), and
+    that times tank/primary, the same in a batch."""
     trip = T.follow_cycle(name, "udds")
     s = trip.summary()
-    wt = trip.ledger.traction_energy
-    assert s["tank_to_wheel"] == pytest.approx(wt / trip.tank_energy, rel=1e-12)
-    assert s["well_to_wheel"] == pytest.approx(wt / trip.primary_energy, rel=1e-12)
+    wt, wrec = trip.ledger.traction_energy, trip.ledger.regenerated_energy
+    ttw = wt / (trip.tank_energy + wrec)  # the regenerated energy is drawn again
+    assert s["tank_to_wheel"] == pytest.approx(ttw, rel=1e-12)
+    assert 0.0 < s["tank_to_wheel"] < 1.0 and 0.0 < s["well_to_wheel"] < s["tank_to_wheel"]
+    assert s["well_to_wheel"] == pytest.approx(
+        ttw * trip.tank_energy / trip.primary_energy, rel=1e-12
+    )
+    for route in ("demo-urban", "tram-line"):  # a review: a battery car gave 1.57 and 1.69
+        assert T.simulate(name, route).summary()["tank_to_wheel"] < 1.0
     row = T.follow_cycle_many([name], "udds").iloc[0]
     assert row["tank_to_wheel"] == pytest.approx(s["tank_to_wheel"], rel=1e-9)
     assert row["well_to_wheel"] == pytest.approx(s["well_to_wheel"], rel=1e-9)

@@ -152,3 +152,13 @@ def test_a_written_vehicle_with_a_coefficient_or_stages_loads_again(tmp_path):
         again = Vehicle.from_toml(path)
         assert again.stage_arrays()[1].tolist() == v.stage_arrays()[1].tolist()
         assert again.adhesion == v.adhesion
+
+
+def test_keys_at_their_defaults_beside_the_ones_that_replace_them_load():
+    """Found by a review: files written before (``to_toml`` wrote every key, the FASTSim
+    importer gives a coefficient) hold ``surface = "dry"`` beside ``adhesion_coefficient``
+    and the default efficiency beside stages; at their defaults they are accepted."""
+    car = preset("car")
+    assert car.replace(adhesion_coefficient=0.7, surface="dry").adhesion_coefficient == 0.7
+    stages = [{"from": "0 km/h", "efficiency": 0.9}]
+    assert car.replace(transmission_efficiency=0.9, transmission_stages=stages).stage_arrays()

@@ -77,7 +77,7 @@ def _unit_text(unit: str) -> str:
     return unit.replace("**2", "²").replace("**3", "³").replace("^2", "²").replace("^3", "³")
 
 
-_NUMBER = re.compile(r"\s*[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?")
+_NUMBER = re.compile(r"\s*[+-]?(?:(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?|inf(?:inity)?\b)", re.I)
 _EXPONENT = re.compile(r"(?:\^|\*\*)\s*[+-]?\d+(?:\.\d+)?")
 _PER = re.compile(r"^1\s*/")
 

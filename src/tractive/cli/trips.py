@@ -171,7 +171,7 @@ def _status_line(summary: dict[str, Any]) -> str:
 
     if summary.get("status") == "trace-missed":
         return f"{status_line(summary)} (exit code 3; --allow-trace-miss accepts it)"
-    return "the run did not end as planned (exit code 3)"
+    return f"{status_line(summary)} (exit code 3)"
 
 
 @app.command(short_help="Electric 12 m bus on the built-in urban line.")

@@ -168,7 +168,8 @@ def _bands(
     starts = np.arange(from_speed, to_speed, band)
     edges = np.append(starts[starts < to_speed - 1e-9], to_speed)  # no band of zero width
     # each step's limit at its start speed, the step's time split by band edges
-    limits = np.asarray(binding_limit(veh, v[:-1], grade), dtype=object)
+    # the full-throttle limits (a hybrid's battery boost included), not the sustained ones
+    limits = np.asarray(binding_limit(veh, v[:-1], grade, steady=False), dtype=object)
     rows = []
     cum = 0.0
     for lo, hi in itertools.pairwise(edges):
@@ -178,7 +179,7 @@ def _bands(
         overlap = np.clip(np.minimum(t[1:], t_hi) - np.maximum(t[:-1], t_lo), 0.0, None)
         total = float(overlap.sum())
         cum += total
-        names = limit_names(veh)
+        names = limit_names(veh, steady=False)
         shares = {
             _share_key(name): float(overlap[limits == name].sum() / total) if total > 0 else 0.0
             for name in names

@@ -271,13 +271,15 @@ def _maxima(runs: np.ndarray, electric: np.ndarray) -> dict[str, np.ndarray]:
     }
 
 
-def _efficiencies(model: Any, wt: Any, tank: Any, prim: Any, ttw: Any, wtt: Any) -> tuple[Any, Any]:
+def _efficiencies(model: Any, lg: Any, tank: Any, prim: Any, ttw: Any, wtt: Any) -> tuple[Any, Any]:
     """(tank-to-wheel, well-to-wheel) of each run (:meth:`Trip.chain_efficiencies`): the
     chain's ``ttw`` (ηSV·ηM·ηT) and ``wtt``·``ttw``, or with a powertrain model (``model``) the
-    run's WT over the tank and the primary energy."""
+    run's WT over tank + Wrec and that times tank/primary (``lg`` the runs' ledger)."""
     with np.errstate(divide="ignore", invalid="ignore"):
-        ttw_run = np.where(model, np.where(tank > 0, wt / tank, np.nan), ttw)
-        wtw_run = np.where(model, np.where(prim > 0, wt / prim, np.nan), wtt * ttw)
+        ok = (tank > 0) & (prim > 0)
+        run = np.where(ok, lg.traction_energy / (tank + lg.regenerated_energy), np.nan)
+        ttw_run = np.where(model, run, ttw)
+        wtw_run = np.where(model, np.where(ok, run * tank / prim, np.nan), wtt * ttw)
     return ttw_run, wtw_run
 
 
@@ -318,8 +320,7 @@ def batch_table(
     pax = np.broadcast_to(np.asarray(passengers, dtype=float), (n,))
     with np.errstate(divide="ignore", invalid="ignore"):
         prim = np.where(electric & ~engine, lg.wall_energy, tank) / wtt
-        ttw_run, wtw_run = _efficiencies(electric | engine, lg.traction_energy, tank, prim,
-                                         ttw * eta_t, wtt)  # fmt: skip
+        ttw_run, wtw_run = _efficiencies(electric | engine, lg, tank, prim, ttw * eta_t, wtt)
         df = pd.DataFrame(
             {
                 "status": pd.Categorical.from_codes(

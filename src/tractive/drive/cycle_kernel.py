@@ -15,6 +15,7 @@ from tractive.physics.records import (
     PH_COAST,
     PH_CRUISE,
     PH_DWELL,
+    SOC_FLOOR,
     STATUS_BATTERY_EMPTY,
     STATUS_TRACE_MISSED,
     TRACE_TOL,
@@ -194,7 +195,7 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
             e, g, hy, ledger, voc, soc, fc_x, fc_eff, fc_gear, ds, dtu, ft, fb, feb, eta,
             phase == PH_DWELL, v, v1)  # fmt: skip
         book(c, ledger, acc, phase, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta)
-        if soc < 0.0:  # drawn below empty (the auxiliaries, a draining step's loss)
+        if soc < SOC_FLOOR:  # drawn below empty (the auxiliaries, from an empty battery)
             status = STATUS_BATTERY_EMPTY
         a = (v1 - v) / dtu
         s = s + ds

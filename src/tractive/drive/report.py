@@ -89,8 +89,9 @@ def status_line(summary: dict[str, Any]) -> str:
         )
     if status == "over limit":
         return (
-            f"above a speed limit by up to {_num(summary.get('max_overspeed_kmh'))} km/h: a "
-            "lower limit closer than the vehicle can brake for"
+            f"above a speed limit or the line speed by up to "
+            f"{_num(summary.get('max_overspeed_kmh'))} km/h: a lower limit closer than the "
+            "vehicle can brake for, or a time step too coarse to hold the speed (a smaller dt)"
         )
     short = _num(summary.get("distance_short_m"))
     return f"the run did not end as planned ({status}, {short} m short)"

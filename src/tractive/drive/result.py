@@ -47,8 +47,9 @@ STATUSES = (
 * ``over limit`` (route): the vehicle was above a speed limit by more than
   ``records.OVERSPEED_TOL`` (0.36 km/h) where it starts: a lower limit closer than the vehicle
   can brake for even at its emergency deceleration; ``max_overspeed_kmh`` says by how much;
-* ``battery empty`` (electric powertrain): the state of charge went below 0 (the battery
-  gave what it did not hold: the auxiliaries, or the loss of a step that drained it), see
+* ``battery empty`` (electric powertrain): the state of charge went below
+  ``records.SOC_FLOOR`` (−1e-4: the battery gave what it did not hold, the auxiliaries of an
+  empty battery), or the vehicle stood with an empty battery (a route: not a stall), see
   ``soc_final``; a cycle's missed samples then follow from it;
 * ``trace-missed`` (cycle): the vehicle could not follow the trace (traction, power or brake
   limit) in ``trace_missed_samples`` steps; ``max_speed_deficit_mps`` is the largest trace
@@ -355,16 +356,22 @@ class Trip:
         ηSV·ηM·ηT and ηWTT·ηSV·ηM·ηT (ηT of the run), or, for a vehicle with an engine or
         battery model (whose losses the run computes, not the chain), the run's own: the
         traction work at the wheel WT over the tank energy and over the primary energy (all
-        in: auxiliaries, idling, regeneration credited; NaN when the store gave nothing).
+        in: auxiliaries and idling), the regenerated energy counted as drawn again (WT over
+        tank + Wrec: the net tank energy has it credited, and WT/net exceeded 1 for a battery
+        car), the well-to-wheel as that times tank/primary; NaN when the store gave nothing.
         The chain's constants beside an engine map's result read as the run's (0.23 printed
         where the map ran at 0.29)."""
         eta = self.transmission_efficiency
         if not (self.engine or self.electric):
             return self.chain.tank_to_wheel(eta), self.chain.well_to_wheel(eta)
-        wt = float(self.ledger.traction_energy)
+        lg = self.ledger
+        wt, wrec = float(lg.traction_energy), float(lg.regenerated_energy)
         tank, prim = self.tank_energy, self.primary_energy
         nan = float("nan")
-        return (wt / tank if tank > 0 else nan), (wt / prim if prim > 0 else nan)
+        if tank <= 0 or prim <= 0:
+            return nan, nan
+        ttw = wt / (tank + wrec)
+        return ttw, ttw * tank / prim
 
     def ledger_columns(self) -> dict[str, float]:
         """The energy ledger's terms (:meth:`EnergyLedger.columns`: kWh, the balance residual

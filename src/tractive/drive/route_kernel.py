@@ -14,6 +14,7 @@ from tractive.physics.records import (
     PH_ACCEL,
     PH_COAST,
     PH_CRUISE,
+    SOC_FLOOR,
     STATUS_BATTERY_EMPTY,
     STATUS_OK,
     STATUS_OVER_LIMIT,
@@ -179,7 +180,7 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
                     peak_bat)  # fmt: skip
                 a_prev = 0.0
                 k += 1
-                if soc < 0.0 and status == STATUS_OK:  # the auxiliaries drained it
+                if soc < SOC_FLOOR and status == STATUS_OK:  # the auxiliaries drained it
                     status = STATUS_BATTERY_EMPTY
                 if dwell <= 1e-12:
                     dwell = 0.0
@@ -234,8 +235,8 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
             v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, stalled, dh = graded(
                 ph_s, eta_v, fcap, v, a_cmd, coast, cosa, dt, False, s, knots, gsin, ig, 0.0, False,
                 crv, True)  # fmt: skip
-        if stalled:
-            status = STATUS_STALLED
+        if stalled:  # (an empty battery gives no traction: that is the cause then)
+            status = STATUS_BATTERY_EMPTY if e.on and soc <= 1e-6 else STATUS_STALLED
             stallpos = s
             done = True
             break
@@ -261,6 +262,7 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
             and ds > 0.0
         ):
             nrep = cruise_repeats(c, grades, limits, ig, il, s, s_stop, v1, ds, dt)
+            nrep = min(nrep, max(1, int((max_time - t) / dt)))  # (no jump past max_time)
             if nrep > 1:
                 ds *= nrep
                 dtu *= nrep
@@ -271,7 +273,7 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
             v <= 0.0 and v1 <= 0.0, v, v1)  # fmt: skip
         book(c, ledger, acc, phase, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta)
         prec = (ledger["regen"] - regen0) / dtu  # the step's regenerated power, W
-        if soc < 0.0 and status == STATUS_OK:  # drawn below empty
+        if soc < SOC_FLOOR and status == STATUS_OK:  # drawn below empty
             status = STATUS_BATTERY_EMPTY
         t += dtu
         s += ds

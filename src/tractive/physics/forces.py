@@ -151,35 +151,39 @@ def _packed(vehicle: Vehicle) -> Any:
     return pack_vehicle(vehicle).params[0]
 
 
-def _propulsion_power(vehicle: Vehicle) -> float:
+def _propulsion_power(vehicle: Vehicle, steady: bool = True) -> float:
     """The propulsion power P (W) of the steady-state limits: the kernels' (Pmax; an engine
     car's engine power less the auxiliaries, at most Pmax; a series hybrid's motor), and for
     a parallel hybrid its engine's less the auxiliaries: its charge-sustaining energy
     management leaves the battery nothing to give on balance (the motor's boost lasts as long
     as a small battery does)."""
     p = _packed(vehicle)
-    if int(p["hy_mode"]) == 2:
+    if steady and int(p["hy_mode"]) == 2:
         return float(p["fc_pmax"]) - float(p["paux"])
-    return float(p["pmax"])
+    return float(p["pmax"])  # (transient: a parallel hybrid's motor and engine together)
 
 
 @quantities("speed")
-def battery_force_limit(vehicle: Vehicle, speed: ArrayLike) -> np.ndarray:
+def battery_force_limit(vehicle: Vehicle, speed: ArrayLike, steady: bool = True) -> np.ndarray:
     """The motor-side force the battery can feed at a steady speed v (m/s), N (inf without an
     electric powertrain and for a parallel hybrid, whose engine drives the shaft): the drive's
     input F·v + Ploss(F, v) within the battery's discharge limit min(Pdis, Voc²/(4R)) at its
-    initial state of charge (0 when empty; 0 for a series hybrid, which sustains its charge
-    from the generator's ηgen·Pe), less the auxiliaries; the kernels' electric limit
+    initial state of charge (0 when empty; at steady state 0 for a series hybrid, which
+    sustains its charge from the generator's ηgen·Pe), plus a hybrid's engine power on the
+    bus (series ηgen·Pe, parallel Pe; ``steady=False``: the battery's boost too, as at full
+    throttle), less the auxiliaries; the kernels' electric limit
     (``drive._kernel_common.electric_limits``) at a constant speed."""
     p = _packed(vehicle)
     v = np.asarray(speed, dtype=float)
     mode = int(p["hy_mode"])
-    if not p["ev_on"] or mode == 2:
+    if not p["ev_on"] or (steady and mode == 2):
         return np.full(v.shape, np.inf)
     soc, r = float(p["bat_soc0"]), float(p["bat_r"])
     voc = float(vehicle.battery.ocv(soc))  # type: ignore[union-attr]
-    pb = min(float(p["bat_pdis"]), voc * voc / (4.0 * r)) if soc > 0.0 and mode == 0 else 0.0
-    pgen = float(p["hy_eta_gen"]) * float(p["fc_pmax"]) if mode == 1 else 0.0
+    boost = soc > 0.0 and (mode == 0 or not steady)  # a hybrid's battery: while it lasts
+    pb = min(float(p["bat_pdis"]), voc * voc / (4.0 * r)) if boost else 0.0
+    pe = float(p["fc_pmax"])
+    pgen = float(p["hy_eta_gen"]) * pe if mode == 1 else (pe if mode == 2 else 0.0)
     rest = pb + pgen - float(p["paux"])
     if int(p["ev_kind"]) == 0:  # the loss model: the root of c_cu·F² + v·F = rest − c_fe·v − P0
         c_cu = float(p["ev_c_cu"])
@@ -198,7 +202,7 @@ def battery_force_limit(vehicle: Vehicle, speed: ArrayLike) -> np.ndarray:
 
 @quantities("speed", "grade")
 def traction_limit_parts(
-    vehicle: Vehicle, speed: ArrayLike, grade: ArrayLike = 0.0
+    vehicle: Vehicle, speed: ArrayLike, grade: ArrayLike = 0.0, steady: bool = True
 ) -> dict[str, np.ndarray]:
     """Each limit of the traction force at speed v on a grade, N (inf where it does not apply):
     ``power`` ηT(v)·P/v (seed §2.2.1) with the steady propulsion power P (Pmax; an engine
@@ -207,11 +211,13 @@ def traction_limit_parts(
     ``max_tractive_force`` (and an electric drive's ``max_force`` and a map's torque limit),
     ``effort curve`` the tabulated tractive effort, ``adhesion`` μ(v) × the driven-axle load
     (:func:`tractive.physics.adhesion.adhesion_force`), ``battery`` ηT·:func:`battery_force_limit`
-    (the battery's discharge limit at its initial state of charge)."""
+    (the battery's discharge limit at its initial state of charge). ``steady`` (default): a
+    hybrid's sustained limits (vmax, the steepest grade); False: the transient ones of full
+    throttle, motor boost included (the acceleration bands)."""
     v = np.asarray(speed, dtype=float)
     shape = np.broadcast_shapes(v.shape, np.shape(grade))
     eta = transmission_efficiency(vehicle, v)
-    power = traction_force(v, _propulsion_power(vehicle), eta)
+    power = traction_force(v, _propulsion_power(vehicle, steady), eta)
     fm = np.full(v.shape, motor_force_limit_of(vehicle.max_tractive_force))
     drive = getattr(vehicle, "electric_drive", None)
     if drive is not None and vehicle.battery is not None:  # the kernels cap at these too
@@ -221,27 +227,29 @@ def traction_limit_parts(
     cv, cf = vehicle.curve_arrays()
     curve = np.interp(v, cv, cf) if cv.size else np.full(v.shape, np.inf)
     adhesion = adhesion_force(vehicle.adhesion, vehicle.total_mass, v, grade)
-    battery = eta * battery_force_limit(vehicle, v)
+    battery = eta * battery_force_limit(vehicle, v, steady)
     parts = (power, fm, curve, adhesion, battery)
     return {k: np.broadcast_to(x, shape).astype(float) for k, x in zip(LIMITS, parts, strict=True)}
 
 
-def limit_names(vehicle: Vehicle) -> tuple[str, ...]:
+def limit_names(vehicle: Vehicle, steady: bool = True) -> tuple[str, ...]:
     """The names of the traction limits of ``vehicle``, in the order of :data:`LIMITS`: a
-    series hybrid's electric supply is the engine's generator, not its battery."""
-    if vehicle.hybrid == "series":
+    series hybrid's steady electric supply is the engine's generator, not its battery."""
+    if steady and vehicle.hybrid == "series":
         return (*LIMITS[:-1], "engine (generator)")
     return LIMITS
 
 
 @quantities("speed", "grade")
-def binding_limit(vehicle: Vehicle, speed: ArrayLike, grade: ArrayLike = 0.0) -> Any:
+def binding_limit(
+    vehicle: Vehicle, speed: ArrayLike, grade: ArrayLike = 0.0, steady: bool = True
+) -> Any:
     """The name of the traction limit that binds at speed v on a grade (one of :data:`LIMITS`;
     the first of equal ones; a series hybrid's ``battery`` part is named "engine
     (generator)"): a string for scalars, an array of strings otherwise."""
-    parts = traction_limit_parts(vehicle, speed, grade)
+    parts = traction_limit_parts(vehicle, speed, grade, steady)
     which = np.argmin(np.stack(list(parts.values())), axis=0)
-    names = limit_names(vehicle)
+    names = limit_names(vehicle, steady)
     if np.ndim(which) == 0:
         return names[int(which)]
     return np.array(names, dtype=object)[which]

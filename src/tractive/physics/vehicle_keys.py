@@ -3,10 +3,12 @@ named, because a value given and not used is a silently wrong result (found by a
 
 * ``axles`` without ``davis_a_per_axle``: the number of axles enters only the Davis per-axle
   term;
-* ``surface`` beside ``adhesion_coefficient``: the coefficient replaces the surface's law;
+* ``surface`` other than its default beside ``adhesion_coefficient``: the coefficient
+  replaces the surface's law (the default, which every written vehicle holds, is accepted);
 * ``regeneration_share`` > 0 on a diesel, petrol or food vehicle without a battery: there is
   nothing to regenerate into (it "regenerated" into the fuel tank);
-* ``transmission_efficiency`` beside ``transmission_stages``: the stages replace it.
+* ``transmission_efficiency`` other than its default beside ``transmission_stages``: the
+  stages replace it.
 """
 
 from __future__ import annotations
@@ -25,11 +27,11 @@ NO_STORAGE = ("diesel", "petrol", "food")
 def check_vehicle_keys(v: Any) -> None:
     """Raise :class:`~tractive.errors.ParameterError` for the first contradiction or unused key
     of the :class:`~tractive.physics.vehicle.Vehicle` ``v`` (see the module docstring)."""
-    given = v.model_fields_set
     if v.axles is not None and v.davis_a_per_axle is None:
         raise ParameterError("axles", "is used by davis_a_per_axle only (none given)")
-    if v.adhesion_coefficient is not None and "surface" in given:
-        raise ParameterError(
+    defaults = type(v).model_fields
+    if v.adhesion_coefficient is not None and v.surface != defaults["surface"].default:
+        raise ParameterError(  # (at its default, as every written vehicle has it: no surprise)
             "surface", "is not used with adhesion_coefficient (the coefficient replaces it)"
         )
     if v.regeneration_share > 0 and v.energy_carrier in NO_STORAGE and v.battery is None:
@@ -38,10 +40,12 @@ def check_vehicle_keys(v: Any) -> None:
             f"a {v.energy_carrier} vehicle without a battery has nothing to regenerate into "
             "(give 0, or a [battery] and [electric_drive])",
         )
-    if v.transmission_stages and "transmission_efficiency" in given:
+    eta0 = defaults["transmission_efficiency"].default
+    if v.transmission_stages and v.transmission_efficiency != eta0:
         raise ParameterError(
             "transmission_efficiency",
-            "is not used with transmission_stages (the stages give the efficiency)",
+            f"is not used with transmission_stages (the stages give the efficiency); leave it "
+            f"out or at its default {eta0:g}",
         )
 
 
