@@ -681,3 +681,14 @@ def test_the_summary_records_the_head_wind():
     """``cycle --json`` did not say which head wind it ran with."""
     assert T.follow_cycle("car", "udds", head_wind=-5.0).summary()["head_wind_kmh"] == -18.0
     assert T.simulate("electric-bus", "demo-urban").summary()["head_wind_kmh"] == 0.0
+
+
+def test_a_batch_stops_at_max_time_as_the_trip_does():
+    """Found by a review: the batch's repeated steady-cruise steps jumped past max_time
+    (114.95 s and 897 m against the trip's 100.05 s and 690 m)."""
+    rt = T.Route.simple(20000.0, speed_limit=20.0)
+    trip = T.simulate("car", rt, dt=0.1, max_time=100.0)
+    row = T.simulate_many(["car"], rt, dt=0.1, options=T.DriverOptions(max_time=100.0)).iloc[0]
+    assert trip.status == row["status"] == "timeout"
+    assert row["running_time_s"] == pytest.approx(trip.running_time, rel=1e-9)
+    assert row["distance_m"] == pytest.approx(trip.distance, rel=1e-9)
