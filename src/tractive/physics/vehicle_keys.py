@@ -24,29 +24,36 @@ NO_STORAGE = ("diesel", "petrol", "food")
 """Energy carriers that cannot take energy back without a battery."""
 
 
+REPLACED = (
+    ("surface", "adhesion_coefficient", "the coefficient replaces the surface's law"),
+    ("transmission_efficiency", "transmission_stages", "the stages give the efficiency"),
+)
+"""(key, the key that replaces it, why): the key is refused beside the other unless it is at its
+default (as every vehicle file written before holds it), and a written vehicle leaves it out."""
+
+
+def _set(v: Any, key: str) -> bool:
+    value = getattr(v, key)
+    return value is not None and value != ()
+
+
 def check_vehicle_keys(v: Any) -> None:
     """Raise :class:`~tractive.errors.ParameterError` for the first contradiction or unused key
     of the :class:`~tractive.physics.vehicle.Vehicle` ``v`` (see the module docstring)."""
     if v.axles is not None and v.davis_a_per_axle is None:
         raise ParameterError("axles", "is used by davis_a_per_axle only (none given)")
-    defaults = type(v).model_fields
-    if v.adhesion_coefficient is not None and v.surface != defaults["surface"].default:
-        raise ParameterError(  # (at its default, as every written vehicle has it: no surprise)
-            "surface", "is not used with adhesion_coefficient (the coefficient replaces it)"
-        )
     if v.regeneration_share > 0 and v.energy_carrier in NO_STORAGE and v.battery is None:
         raise ParameterError(
             "regeneration_share",
             f"a {v.energy_carrier} vehicle without a battery has nothing to regenerate into "
             "(give 0, or a [battery] and [electric_drive])",
         )
-    eta0 = defaults["transmission_efficiency"].default
-    if v.transmission_stages and v.transmission_efficiency != eta0:
-        raise ParameterError(
-            "transmission_efficiency",
-            f"is not used with transmission_stages (the stages give the efficiency); leave it "
-            f"out or at its default {eta0:g}",
-        )
+    for key, by, why in REPLACED:
+        default = type(v).model_fields[key].default
+        if _set(v, by) and getattr(v, key) != default:
+            raise ParameterError(
+                key, f"is not used with {by} ({why}); leave it out or at its default {default}"
+            )
 
 
 def check_tables(v: Any) -> None:
@@ -69,13 +76,7 @@ def check_tables(v: Any) -> None:
 
 
 def written_keys(v: Any, dump: dict[str, Any]) -> dict[str, Any]:
-    """The keys of a vehicle's dump that its file may hold: without the ones
-    :func:`check_vehicle_keys` refuses beside others (``surface`` beside
-    ``adhesion_coefficient``, ``transmission_efficiency`` beside ``transmission_stages``), so
-    that a written vehicle loads again."""
-    drop = set()
-    if v.adhesion_coefficient is not None:
-        drop.add("surface")
-    if v.transmission_stages:
-        drop.add("transmission_efficiency")
+    """The keys of a vehicle's dump that its file may hold: without those of :data:`REPLACED`
+    whose replacing key is given, so that a written vehicle loads again."""
+    drop = {key for key, by, _ in REPLACED if _set(v, by)}
     return {k: x for k, x in dump.items() if k not in drop}
