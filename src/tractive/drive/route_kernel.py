@@ -272,7 +272,7 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
             e, g, hy, ledger, voc, soc, fc_x, fc_eff, fc_gear, ds, dtu, ft, fb, feb, eta,
             v <= 0.0 and v1 <= 0.0, v, v1)  # fmt: skip
         book(c, ledger, acc, phase, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta)
-        prec = (ledger["regen"] - regen0) / dtu  # the step's regenerated power, W
+        prec = (ledger["regen"] - regen0) / dtu if record else 0.0  # regenerated power, W
         if soc < SOC_FLOOR and status == STATUS_OK:  # drawn below empty
             status = STATUS_BATTERY_EMPTY
         t += dtu
