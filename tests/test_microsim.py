@@ -692,3 +692,101 @@ def test_results_do_not_depend_on_the_thread_count():
     pd.testing.assert_frame_equal(a.vehicles, b.vehicles)
     pd.testing.assert_frame_equal(a.vehicles, c.vehicles)
     pd.testing.assert_frame_equal(a.detectors, c.detectors)
+
+
+def _from(text: str) -> ms.Scenario:
+    import tomllib
+
+    from tractive.microsim.schema import scenario_from_dict
+
+    return scenario_from_dict(tomllib.loads(text))
+
+
+_PART = """
+name = "part"
+[line]
+length = "3 km"
+speed_limit = "50 km/h"
+[[classes]]
+vehicle = "car"
+[demand]
+kind = "flow"
+flow = "1200/h"
+[detectors]
+points = ["0.001 km"]
+sections = [["0 km", "1 km"]]
+interval = "60 s"
+[simulation]
+duration = "90 s"
+dt = "1 s"
+"""
+
+
+def test_the_last_partial_interval_is_divided_by_its_own_length():
+    """Found by an audit: 10 vehicles in the last 30 s of a 60 s interval were 600 veh/h (so
+    the mean 900 of a constant 1200 veh/h). Hand value: a constant 1200 veh/h is 1200 in
+    every interval, and the summary's mean is the vehicles over the duration."""
+    res = ms.run(_from(_PART))
+    det = res.detectors
+    assert det["interval_start_s"].tolist() == [0.0, 60.0]
+    assert det["count"].tolist() == [20, 10]
+    assert det["flow_veh_per_h"].tolist() == pytest.approx([1200.0, 1200.0])
+    assert res.summary()["detector_flows"][0]["mean_flow_veh_per_h"] == pytest.approx(1200.0)
+
+
+@pytest.mark.parametrize(
+    ("change", "field"),
+    [
+        (('points = ["0.001 km"]', 'points = ["0 km"]'), "detectors"),
+        (('kind = "flow"\nflow = "1200/h"', 'kind = "flow"\nflow = "1200/h"\ninitial_gap = "5 m"'),
+         "demand.initial_gap"),
+        (('kind = "flow"\nflow = "1200/h"', 'kind = "max"\nheadways = "poisson"'),
+         "demand.headways"),
+        (('kind = "flow"\nflow = "1200/h"', 'kind = "platoon"\nvehicles = 5\nstart = "100 s"'),
+         "demand.start"),
+    ],
+)  # fmt: skip
+def test_scenario_keys_that_count_nothing_or_do_nothing_are_refused(change, field):
+    """Found by an audit: a detector at 0 m counted none of the vehicles entering there, and
+    these demand keys were ignored without a word."""
+    with pytest.raises(tv.ParameterError, match=rf"{field}"):
+        _from(_PART.replace(*change))
+
+
+def test_fixed_block_trains_on_a_line_with_stations_are_refused():
+    """Found by an audit: fixed-block trains ran through the 7 stations of demo-urban (421.7 s
+    with status ok, against 671 s for the line's trip): only the timetable law stops."""
+    text = """
+name = "fb"
+[line]
+route = "demo-urban"
+[[classes]]
+vehicle = "metro"
+law = "fixed-block"
+[demand]
+kind = "max"
+vehicles = 3
+[simulation]
+duration = "10 min"
+dt = "0.5 s"
+"""
+    with pytest.raises(tv.ParameterError, match=r"classes\[0\]\.law: fixed-block trains do not"):
+        _from(text)
+
+
+def test_demand_above_capacity_warns():
+    """3600 veh/h on one lane (about 1600 veh/h possible): the vehicles that could not enter
+    were dropped with status ok."""
+    text = _PART.replace('flow = "1200/h"', 'flow = "3600/h"')
+    from tractive.errors import ScenarioWarning
+
+    with pytest.warns(ScenarioWarning, match=r"could not enter"):
+        ms.run(_from(text))
+
+
+def test_a_light_offset_beyond_a_day_is_refused():
+    text = (
+        _PART + '[[lights]]\nposition = "2 km"\nred = "30 s"\ngreen = "30 s"\noffset = "1e300 s"\n'
+    )
+    with pytest.raises(tv.ParameterError, match=r"lights\[0\]\.offset: must be within"):
+        _from(text)

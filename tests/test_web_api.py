@@ -333,3 +333,19 @@ def test_warnings_of_a_request_are_answered_with_it(client):
     line = "duration: 1 s is not a whole number of steps of dt = 0.3 s; 3 steps (0.9 s) simulated"
     assert r.json()["warnings"] == [line]
     assert r.json()["estimate"]["warnings"] == [line]
+
+
+@pytest.mark.parametrize(
+    ("path", "body", "field"),
+    [
+        ("/forces", {"grades": "0,,5"}, "grades"),
+        ("/forces", {"grades": [0, "", 5]}, "grades"),
+        ("/arrivals", {"durations": "10,30,"}, "durations"),
+    ],
+)
+def test_an_empty_list_item_is_refused_as_on_the_command_line(client, path, body, field):
+    """Found by an audit: the API dropped the empty item and computed for two values."""
+    r = client.post(f"{API}{path}", json=body)
+    assert r.status_code == 422, r.text
+    assert r.json()["detail"][0]["loc"][-1] == field
+    assert "is empty" in r.text

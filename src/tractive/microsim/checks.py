@@ -90,3 +90,30 @@ def traces_within_limits(sc: Scenario) -> None:
                 ScenarioWarning,
                 stacklevel=4,
             )
+
+
+def stations_served(sc: Scenario) -> None:
+    """A line with stations (stops inside it) and a class with law = fixed-block is refused:
+    the fixed-block law keeps the spacing of the signals but does not stop (only the
+    timetable law serves stops), so such trains ran through every station with status ok
+    (found by an audit: 421.7 s where the line's trip takes 671 s)."""
+    inner = [p for p in sc.route.stop_positions if 0.0 < p < sc.route.length]
+    if not inner or sc.ring:
+        return
+    for i, c in enumerate(sc.classes):
+        if c.law == "fixed-block":
+            raise ParameterError(
+                f"classes[{i}].law",
+                f"fixed-block trains do not stop at the line's {len(inner)} stations (the "
+                "timetable law serves them): use law = timetable, or a line without stations",
+            )
+
+
+def light_offsets(sc: Scenario) -> None:
+    """A light's offset beyond a day (|offset| > 86,400 s): the kernel's (t − offset) mod cycle
+    loses its digits (1e300 s froze the light on red); an offset is meant within a cycle."""
+    for i, lt in enumerate(sc.lights):
+        if abs(lt.offset) > 86_400.0:
+            raise ParameterError(
+                f"lights[{i}].offset", f"must be within ±86,400 s (got {lt.offset:g} s)"
+            )

@@ -22,7 +22,12 @@ from tractive._checks import check_name, check_range
 from tractive.drive.route import Route
 from tractive.errors import ParameterError, RoundedInputWarning
 from tractive.microsim import layout as M
-from tractive.microsim.checks import lights_reachable, traces_within_limits
+from tractive.microsim.checks import (
+    light_offsets,
+    lights_reachable,
+    stations_served,
+    traces_within_limits,
+)
 from tractive.physics.vehicle import Vehicle, load_vehicle
 from tractive.plausibility import control_findings, demand_findings, warn_all
 from tractive.traffic.signalling import default
@@ -267,7 +272,8 @@ class Demand:
         timetable's departures beside its headway and a seed with constant headways: such a
         key would be ignored without a word."""
         defaults = {"flow": 0.0, "headway": 0.0, "seed": None, "departures": (),
-                    "initial_speed": 0.0}  # fmt: skip
+                    "initial_speed": 0.0, "headways": "constant", "start": 0.0,
+                    "initial_gap": None}  # fmt: skip
         for key in UNUSED_DEMAND[self.kind]:
             if getattr(self, key) != defaults[key]:
                 raise ParameterError(f"demand.{key}", f"is not used with kind = {self.kind}")
@@ -278,11 +284,12 @@ class Demand:
 
 
 UNUSED_DEMAND = {
-    "platoon": ("flow", "headway", "seed", "departures"),
-    "flow": ("headway", "departures"),
-    "max": ("flow", "headway", "seed", "departures", "initial_speed"),
-    "timetable": ("flow", "seed"),
-}
+    "platoon": ("flow", "headway", "seed", "departures", "headways", "start"),
+    "flow": ("headway", "departures", "initial_speed", "initial_gap"),
+    "max": ("flow", "headway", "seed", "departures", "initial_speed", "headways",
+            "initial_gap"),
+    "timetable": ("flow", "seed", "headways", "initial_gap"),
+}  # fmt: skip
 """The [demand] keys each kind does not use (a key given there would be ignored)."""
 
 MAX_ASPECTS = 8
@@ -367,9 +374,13 @@ class Scenario:
                     f"of class {c.name} must be >= dt = {self.dt} s (got {c.TE}); the update "
                     "itself has one step of delay",
                 )
-        for d in self.detectors:
-            if not (0 <= d <= self.route.length):
-                raise ParameterError("detectors", f"must be within [0, {self.route.length}] m")
+        for d in self.detectors:  # (at 0 m it counted none: vehicles enter there)
+            if not (0 < d <= self.route.length):
+                raise ParameterError(
+                    "detectors",
+                    f"must be within (0, {self.route.length:g}] m: vehicles enter at 0 m (got "
+                    f"{d:g} m)",
+                )
         for a, b in self.sections:
             if not (0 <= a < b <= self.route.length):
                 raise ParameterError("sections", f"need 0 <= start < end <= {self.route.length} m")
@@ -385,6 +396,8 @@ class Scenario:
                     )
         lights_reachable(self)
         traces_within_limits(self)
+        stations_served(self)
+        light_offsets(self)
         n = self.n_aspects
         if int(n) != n or not 2 <= n <= MAX_ASPECTS:
             raise ParameterError("aspects", f"must be an integer in [2, {MAX_ASPECTS}] (got {n})")

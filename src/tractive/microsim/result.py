@@ -118,7 +118,10 @@ class SimResult:
             "vehicle_updates_per_s": self.extra.get("updates", 0) / max(self.wall_time, 1e-12),
         }
         if len(self.detectors):
-            g = self.detectors.groupby("detector_position_m")["flow_veh_per_h"].mean()
+            # vehicles over the whole duration (a mean of the intervals' flows would weigh a
+            # short last interval as a whole one)
+            dur = self.scenario.duration
+            g = self.detectors.groupby("detector_position_m")["count"].sum() / dur * 3600.0
             out["detector_flows"] = [
                 {"position_m": float(k), "mean_flow_veh_per_h": float(x)} for k, x in g.items()
             ]
@@ -151,12 +154,34 @@ class SimResult:
         return paths
 
 
+def _warn_unserved(sc: Scenario, a: Arrays, n_in: int) -> None:
+    """Warn when vehicles of a flow or a timetable were due within the duration but could not
+    enter (the line full at its entry: demand above capacity); they were dropped without a
+    word, and their waiting is in no travel time."""
+    if sc.demand.kind not in ("flow", "timetable"):
+        return
+    late = int(np.count_nonzero(a.entry_time[n_in:] < sc.duration - sc.dt))
+    if late:
+        import warnings
+
+        from tractive.errors import ScenarioWarning
+
+        warnings.warn(
+            f"demand: {late} of the {n_in + late} vehicles due within the duration could not "
+            "enter (the line was full at its entry: demand above its capacity); they are not "
+            "in the tables, and no travel time holds their wait",
+            ScenarioWarning,
+            stacklevel=3,
+        )
+
+
 def make_result(sc: Scenario, a: Arrays, wall: float) -> SimResult:
     """The result of the run of ``sc`` whose final state is in ``a``; ``wall``: the time of the
     stepping loop, s."""
     run = a.state[()]
     n_in = int(run["next"])
     _check_final_gaps(sc, a)
+    _warn_unserved(sc, a, n_in)
     starts = np.arange(a.det.queues.shape[1]) * sc.interval
     trajectories = None
     if sc.trajectories:
@@ -264,10 +289,17 @@ def _concat(frames: list[pd.DataFrame], columns: tuple[str, ...]) -> pd.DataFram
     return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=list(columns))
 
 
+def _interval_lengths(sc: Scenario, starts: np.ndarray) -> np.ndarray:
+    """The simulated length of each counting interval, s: ``interval``, and what is left of
+    the duration for the last one (a 30 s remainder of a 60 s interval was divided by 60 s:
+    half the flow; an interval longer than the run, by the whole interval)."""
+    return np.minimum(sc.interval, sc.duration - starts)
+
+
 def _detector_table(sc: Scenario, det: M.Detectors, starts: np.ndarray) -> pd.DataFrame:
     """Point detectors per interval: count, flow, time-mean speed, occupancy."""
     det_pos, counts = det.points["pos"], det.counts
-    interval = sc.interval
+    interval = _interval_lengths(sc, starts)
     rows = []
     for d in range(det_pos.size):
         cnt = counts["count"][d]
@@ -295,7 +327,7 @@ def _section_table(sc: Scenario, det: M.Detectors, starts: np.ndarray) -> pd.Dat
     srows = []
     for q in range(det.sections.shape[0]):
         a, b = float(det.sections[q]["start"]), float(det.sections[q]["end"])
-        area = (b - a) * sc.interval
+        area = (b - a) * _interval_lengths(sc, starts)
         with np.errstate(invalid="ignore", divide="ignore"):
             srows.append(
                 pd.DataFrame(

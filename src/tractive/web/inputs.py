@@ -66,9 +66,10 @@ class Inputs:
         line) of at most ``max_items`` values, in SI."""
         items = value.split(",") if isinstance(value, str) else list(value)
         items = [v.strip() if isinstance(v, str) else v for v in items]
-        items = [v for v in items if v != ""]
-        if not items:
+        if not items or items == [""]:
             raise ParameterError(field, f"give at least one value in {unit}")
+        if "" in items:  # "0,,5": a value left out by mistake (the command line's rule)
+            raise ParameterError(field, f"item {items.index('') + 1} of {value!r} is empty")
         if len(items) > max_items:
             raise WorkLimitError(
                 field, f"at most {max_items} values, the limit of this endpoint (got {len(items)})"

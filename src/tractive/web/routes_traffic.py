@@ -147,7 +147,7 @@ def arrivals(body: ArrivalsIn) -> Response:
     most 20,000 probabilities ((max_count + 1) × durations)."""
     with Inputs() as u:
         lam = u.fields(body)["arrival_rate"]
-        ts = u.q_list(body.durations, "s", "s", "duration", L.MAX_DURATIONS)
+        ts = u.q_list(body.durations, "s", "s", "durations", L.MAX_DURATIONS)
         n = check_count(body.max_count, "max_count", 0, L.MAX_COUNT)
         check_work("max_count", (n + 1) * len(ts), L.MAX_PMF, "probabilities")
         return json_response(T.arrivals_report(lam, ts, n))
