@@ -271,7 +271,8 @@ def _place_platoon(
     n: int,
 ) -> None:
     """Place the initial platoon, front vehicle first: at the equilibrium gap of each
-    follower's law (or the given gap) behind the origin; on a ring evenly spread."""
+    follower's law (or the given gap), the last one at the origin and the others ahead of it;
+    on a ring evenly spread."""
     d = sc.demand
     v0 = d.initial_speed
     length = sc.route.length

@@ -215,7 +215,7 @@ class VehicleClass:
 class Demand:
     """Who enters the line, and when.
 
-    kind : ``platoon`` (``vehicles`` placed at t = 0 behind the origin, or evenly on a ring, at
+    kind : ``platoon`` (``vehicles`` placed at t = 0 from the origin on, or evenly on a ring, at
         ``initial_speed`` and their equilibrium gap unless ``initial_gap`` is given), ``flow``
         (entries at ``flow`` veh/s with ``headways`` constant or poisson, seeded), ``max`` (as
         fast as the spacing law allows) or ``timetable`` (``departures`` times, or ``vehicles``
