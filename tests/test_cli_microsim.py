@@ -266,17 +266,19 @@ def test_a_trace_above_the_line_limit_warns():
     line = sc.route  # 50 km/h, the car enters at it
     assert float(line.speed_limits.max()) == pytest.approx(50 / 3.6)
     v0 = 50 / 3.6
-    lead = ms.VehicleClass("lead", "car", law="trace", entry_speed=v0,
+    # (a platoon starts at its initial_speed: a class entry_speed is refused there)
+    lead = ms.VehicleClass("lead", "car", law="trace",
                            trace=((0.0, 0.0), (10.0, 1.0), (20.0, 0.0)))  # fmt: skip
     demand = ms.Demand(kind="platoon", vehicles=2, class_sequence=(0, 1), initial_speed=v0)
     with pytest.warns(ScenarioWarning, match=r"classes\[0\].trace: class lead is asked for 86 "
                       r"km/h \(at t = 20 s\), above .* \(50 km/h\)"):  # fmt: skip
         dataclasses.replace(sc, classes=(lead, sc.classes[0]), demand=demand)
-    back = ms.VehicleClass("lead", "car", law="trace", entry_speed=v0,
-                           trace=((0.0, -1.0), (5.0, 1.0), (10.0, 0.0)))  # fmt: skip
+    trace = ((0.0, -1.0), (5.0, 1.0), (10.0, 0.0))
+    back = ms.VehicleClass("lead", "car", law="trace", trace=trace)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # down 5 m/s and back up: within the limit
         dataclasses.replace(sc, classes=(back, sc.classes[0]), demand=demand)
+    back = ms.VehicleClass("lead", "car", law="trace", entry_speed=v0, trace=trace)
     flow = ms.Demand(kind="flow", flow=0.1, class_sequence=(0, 1))
     with pytest.warns(ScenarioWarning, match=r"asked for 68 km/h \(at t = 10 s\)"):
         # entering at t = 5 s, a vehicle gains the whole 5 m/s of the second segment

@@ -790,3 +790,33 @@ def test_a_light_offset_beyond_a_day_is_refused():
     )
     with pytest.raises(tv.ParameterError, match=r"lights\[0\]\.offset: must be within"):
         _from(text)
+
+
+@pytest.mark.parametrize(
+    ("change", "field"),
+    [
+        (('kind = "flow"\nflow = "1200/h"', 'kind = "timetable"\nvehicles = 5\n'
+          'departures = ["0 s", "30 s"]'), "demand.vehicles"),
+        (('vehicle = "car"', 'vehicle = "car"\nshare = 0.5'), None),
+        (('kind = "flow"\nflow = "1200/h"', 'kind = "platoon"\nvehicles = 3'), None),
+    ],
+)  # fmt: skip
+def test_demand_and_class_keys_the_demand_would_ignore_are_refused(change, field):
+    """Found by an audit: 5 vehicles beside 2 departures (2 entered), a share beside a class
+    sequence and a class entry speed in a platoon were ignored without a word."""
+    text = _PART.replace(*change)
+    if field is None:  # the share and the entry speed alone are used: no error
+        _from(text)
+        return
+    with pytest.raises(tv.ParameterError, match=rf"{field}: is not used with departures"):
+        _from(text)
+    seq = _PART.replace('vehicle = "car"', 'vehicle = "car"\nshare = 0.5').replace(
+        'flow = "1200/h"', 'flow = "1200/h"\nclass_sequence = [0]'
+    )
+    with pytest.raises(tv.ParameterError, match=r"classes\[0\]\.share: is not used"):
+        _from(seq)
+    plat = _PART.replace('vehicle = "car"', 'vehicle = "car"\nentry_speed = "30 km/h"').replace(
+        'kind = "flow"\nflow = "1200/h"', 'kind = "platoon"\nvehicles = 3'
+    )
+    with pytest.raises(tv.ParameterError, match=r"classes\[0\]\.entry_speed: is not used"):
+        _from(plat)

@@ -117,3 +117,26 @@ def light_offsets(sc: Scenario) -> None:
             raise ParameterError(
                 f"lights[{i}].offset", f"must be within ±86,400 s (got {lt.offset:g} s)"
             )
+
+
+def demand_keys_used(sc: Scenario) -> None:
+    """Keys of the demand and the classes that the demand would ignore: ``vehicles`` beside
+    ``departures`` of another count (the departures decide), a class's ``share`` beside a
+    ``class_sequence`` (the sequence decides), a class's ``entry_speed`` in a platoon (placed
+    at the demand's ``initial_speed``)."""
+    d = sc.demand
+    if d.departures and d.vehicles is not None and d.vehicles != len(d.departures):
+        raise ParameterError(
+            "demand.vehicles",
+            f"is not used with departures (their {len(d.departures)} times are the vehicles)",
+        )
+    for i, c in enumerate(sc.classes):
+        if d.class_sequence and c.share != 1.0:
+            raise ParameterError(
+                f"classes[{i}].share", "is not used with demand.class_sequence (it decides)"
+            )
+        if d.kind == "platoon" and c.entry_speed is not None:
+            raise ParameterError(
+                f"classes[{i}].entry_speed",
+                "is not used by a platoon (its vehicles start at demand.initial_speed)",
+            )

@@ -23,6 +23,7 @@ from tractive.drive.route import Route
 from tractive.errors import ParameterError, RoundedInputWarning
 from tractive.microsim import layout as M
 from tractive.microsim.checks import (
+    demand_keys_used,
     light_offsets,
     lights_reachable,
     stations_served,
@@ -398,6 +399,7 @@ class Scenario:
         traces_within_limits(self)
         stations_served(self)
         light_offsets(self)
+        demand_keys_used(self)
         n = self.n_aspects
         if int(n) != n or not 2 <= n <= MAX_ASPECTS:
             raise ParameterError("aspects", f"must be an integer in [2, {MAX_ASPECTS}] (got {n})")

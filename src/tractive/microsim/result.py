@@ -270,7 +270,10 @@ def _vehicle_table(sc: Scenario, a: Arrays, n_in: int) -> pd.DataFrame:
         "travel_time_s": lambda: s["t_out"] - s["t_in"],
         "position_m": lambda: x[M.X_X],
         "speed_mps": lambda: x[M.X_V],
-        "min_gap_m": lambda: np.where(np.isinf(min_gap), np.nan, min_gap),
+        # a rounding below 0 (-3.6e-15 at a zero gap) is 0: only a gap < -1e-9 is a collision
+        "min_gap_m": lambda: np.where(
+            np.isinf(min_gap), np.nan, np.where((min_gap < 0) & (min_gap >= -1e-9), 0.0, min_gap)
+        ),
         "max_stop_error_m": lambda: s["stop_error"],
         "tank_energy_kwh": lambda: tank * kwh,
     }
