@@ -323,7 +323,6 @@ name = "lead"
 vehicle = "car"
 law = "trace"
 trace = [["0 s", "0 m/s^2"], ["4 s", "-0.5 m/s^2"], {time = "8 s", acceleration = 0}]
-entry_speed = "36 km/h"
 
 [[classes]]
 name = "follower"
@@ -335,7 +334,6 @@ failure_deceleration = "inf"
 comfort_time = "1.5 s"
 comfort_deceleration = "1 m/s^2"
 min_gap = "2 m"
-share = 0.5
 
 [[classes]]
 name = "train"
@@ -382,12 +380,11 @@ def test_every_documented_key_loads_and_a_trace_class_runs(tmp_path):
         classes=(
             ms.VehicleClass(
                 "lead", car, law="trace", trace=((0.0, 0.0), (4.0, -0.5), (8.0, 0.0)),
-                entry_speed=10.0,
             ),
             ms.VehicleClass(
                 "follower", car, law="driver", reaction_time=1.0, emergency_deceleration=3.0,
                 failure_deceleration=math.inf, comfort_time=1.5, comfort_deceleration=1.0,
-                min_gap=2.0, share=0.5,
+                min_gap=2.0,
             ),
             ms.VehicleClass(
                 "train", car, law="fixed-block", sighting_margin=100.0, automatic_brake=False
@@ -425,6 +422,23 @@ def test_every_documented_key_loads_and_a_trace_class_runs(tmp_path):
     lead = got.trajectories[got.trajectories["vehicle"] == 0]
     v_end = lead["speed_mps"].iloc[-1]
     assert v_end < 10.0 - 1.0 and v_end >= 10.0 - 0.5 * 4.0 - 1e-9
+
+
+def test_share_and_entry_speed_load_where_the_demand_uses_them(tmp_path):
+    """The two class keys the platoon of FULL would ignore (its class_sequence decides, its
+    vehicles start at initial_speed; both refused there) load in a flow of drawn classes."""
+    text = (
+        FULL.replace('law = "trace"\n', 'law = "trace"\nentry_speed = "36 km/h"\n', 1)
+        .replace('min_gap = "2 m"\n', 'min_gap = "2 m"\nshare = 0.5\n', 1)
+        .replace('kind = "platoon"\nvehicles = 3\ninitial_speed = "36 km/h"\n'
+                 'initial_gap = "40 m"\nclass_sequence = ["lead", 1]\n',
+                 'kind = "flow"\nflow = "600/h"\n')
+    )  # fmt: skip
+    path = tmp_path / "flow.toml"
+    path.write_text(text)
+    sc = load_scenario(path)
+    assert sc.classes[0].entry_speed == pytest.approx(10.0)
+    assert sc.classes[1].share == 0.5
 
 
 def test_trace_needs_the_trace_law_and_class_sequence_names_exist(tmp_path):
