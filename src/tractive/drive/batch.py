@@ -18,7 +18,7 @@ from tractive._progress import terminal_bar
 from tractive.drive.cycle_kernel import cycle_many
 from tractive.drive.cycles import DriveCycle, load_cycle, warn_coarse_step
 from tractive.drive.options import DriverOptions, check_dt
-from tractive.drive.result import STATUSES, Trip, chain_for, kernel_ledger
+from tractive.drive.result import STATUSES, Trip, chain_for, kernel_ledger, run_efficiencies
 from tractive.drive.route import Route, load_route
 from tractive.drive.route_kernel import route_many
 from tractive.drive.trip import check_initial_speed, follow_cycle, time_out_unfinished
@@ -274,13 +274,9 @@ def _maxima(runs: np.ndarray, electric: np.ndarray) -> dict[str, np.ndarray]:
 def _efficiencies(model: Any, lg: Any, tank: Any, prim: Any, ttw: Any, wtt: Any) -> tuple[Any, Any]:
     """(tank-to-wheel, well-to-wheel) of each run (:meth:`Trip.chain_efficiencies`): the
     chain's ``ttw`` (ηSV·ηM·ηT) and ``wtt``·``ttw``, or with a powertrain model (``model``) the
-    run's WT over tank + Wrec and that times tank/primary (``lg`` the runs' ledger)."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ok = (tank > 0) & (prim > 0)
-        run = np.where(ok, lg.traction_energy / (tank + lg.regenerated_energy), np.nan)
-        ttw_run = np.where(model, run, ttw)
-        wtw_run = np.where(model, np.where(ok, run * tank / prim, np.nan), wtt * ttw)
-    return ttw_run, wtw_run
+    run's (:func:`~tractive.drive.result.run_efficiencies`; ``lg`` the runs' ledger)."""
+    ttw_run, wtw_run = run_efficiencies(lg.traction_energy, lg.regenerated_energy, tank, prim)
+    return np.where(model, ttw_run, ttw), np.where(model, wtw_run, wtt * ttw)
 
 
 def batch_table(

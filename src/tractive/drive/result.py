@@ -57,6 +57,18 @@ STATUSES = (
 """
 
 
+def run_efficiencies(wt: Any, wrec: Any, tank: Any, prim: Any) -> tuple[Any, Any]:
+    """(tank-to-wheel, well-to-wheel) of a run with an engine or battery model (numbers or
+    arrays of runs, J): WT / (tank + Wrec), the regenerated energy counted as drawn again, and
+    that times tank/primary; NaN where the store or the primary energy is not > 0. The one rule
+    of :meth:`Trip.chain_efficiencies` and the batch tables."""
+    tank, prim = np.asarray(tank, dtype=float), np.asarray(prim, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ok = (tank > 0) & (prim > 0)
+        ttw = np.where(ok, np.asarray(wt, dtype=float) / (tank + wrec), np.nan)
+        return ttw, np.where(ok, ttw * tank / prim, np.nan)
+
+
 def chain_for(vehicle: Vehicle) -> EnergyChain:
     """The energy chain of a vehicle (its own, or the default of its energy carrier); a chain
     of another carrier is refused (a diesel bus was costed as grid electricity)."""
@@ -365,13 +377,10 @@ class Trip:
         if not (self.engine or self.electric):
             return self.chain.tank_to_wheel(eta), self.chain.well_to_wheel(eta)
         lg = self.ledger
-        wt, wrec = float(lg.traction_energy), float(lg.regenerated_energy)
-        tank, prim = self.tank_energy, self.primary_energy
-        nan = float("nan")
-        if tank <= 0 or prim <= 0:
-            return nan, nan
-        ttw = wt / (tank + wrec)
-        return ttw, ttw * tank / prim
+        ttw, wtw = run_efficiencies(
+            lg.traction_energy, lg.regenerated_energy, self.tank_energy, self.primary_energy
+        )
+        return float(ttw), float(wtw)
 
     def ledger_columns(self) -> dict[str, float]:
         """The energy ledger's terms (:meth:`EnergyLedger.columns`: kWh, the balance residual

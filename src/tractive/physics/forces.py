@@ -183,6 +183,8 @@ def battery_force_limit(vehicle: Vehicle, speed: ArrayLike, steady: bool = True)
     boost = soc > 0.0 and (mode == 0 or not steady)  # a hybrid's battery: while it lasts
     pb = min(float(p["bat_pdis"]), voc * voc / (4.0 * r)) if boost else 0.0
     pe = float(p["fc_pmax"])
+    # the rule of the kernels' generator_power (drive._kernel_hybrid), which takes the
+    # compiled namedtuples: spelt out here over the record's fields
     pgen = float(p["hy_eta_gen"]) * pe if mode == 1 else (pe if mode == 2 else 0.0)
     rest = pb + pgen - float(p["paux"])
     if int(p["ev_kind"]) == 0:  # the loss model: the root of c_cu·F² + v·F = rest − c_fe·v − P0
