@@ -335,6 +335,39 @@ def test_warnings_of_a_request_are_answered_with_it(client):
     assert r.json()["estimate"]["warnings"] == [line]
 
 
+def test_an_error_answer_keeps_the_warnings_before_it(client):
+    """Found by an audit: a 422 dropped the request's warnings, though the warning (85 W
+    meant as 85 kW) is what explains the error (the car cannot reach 100 km/h)."""
+    car = {"name": "my-car", "empty_mass": "1.3 t", "max_power": "85 W", "line_speed": "130 km/h"}
+    r = client.post(f"{API}/accel", json={"vehicle": car, "to_speed": "100 km/h"})
+    assert r.status_code == 422, r.text
+    assert r.json()["detail"][0]["loc"] == ["body", "to_speed"]
+    assert any("W/kg" in w and "max_power" in w for w in r.json()["warnings"])
+    r = client.post(f"{API}/accel", json={"vehicle": "car", "to_speed": "400 km/h"})
+    assert r.status_code == 422 and "warnings" not in r.json()
+
+
+@pytest.mark.parametrize(
+    ("method", "path", "query", "hint"),
+    [("post", "/capacity/spacing", "curv=50", "did you mean 'curve'?"),
+     ("post", "/trip/download", "fmt=parquet", "did you mean 'format'?"),
+     ("get", "/demo", "points=3&pionts=2", "did you mean 'points'?"),
+     ("get", "/health", "verbose=1", "this endpoint takes none"),
+     ("get", "/presets", "kind=vehicles", "this endpoint takes none")],
+)  # fmt: skip
+def test_an_unknown_query_parameter_is_refused(client, method, path, query, hint):
+    """Found by an audit: a misspelt query parameter was ignored with HTTP 200 (``?curv=50``
+    answered without the curve, ``?fmt=parquet`` with a CSV). It is now 422 naming it."""
+    r = getattr(client, method)(f"{API}{path}?{query}", **({"json": {}} if method == "post" else {}))
+    assert r.status_code == 422, r.text
+    name = query.split("&")[-1].split("=")[0]
+    detail = r.json()["detail"][0]
+    assert detail["loc"] == ["query", name] and detail["type"] == "extra_forbidden"
+    assert f"unknown query parameter {name!r}; {hint}" == detail["msg"]
+    ok = client.post(f"{API}/capacity/spacing?curve=5", json={})
+    assert ok.status_code == 200 and len(ok.json()["curve"]["speed_kmh"]) == 5
+
+
 @pytest.mark.parametrize(
     ("path", "body", "field"),
     [

@@ -110,7 +110,9 @@ BAD = [
     ("/queue", {"target_probability": 2}, "target_probability", "(0, 1)"),
     ("/queue", {"red_time": "abc"}, "red_time", "cannot read"),
     ("/arrivals", {"arrival_rate": 0}, "arrival_rate", "> 0 veh/h"),
-    ("/arrivals", {"durations": "10 s,-5 s"}, "duration", "s"),
+    ("/arrivals", {"durations": "10 s,-5 s"}, "durations[1]", ">= 0 s (got -5 s)"),
+    ("/arrivals", {"durations": [10, "10 s"]}, "durations", "each interval once"),
+    ("/arrivals", {"arrival_rate": "1/s", "durations": [1, 1e7]}, "durations[1]", "<= 1e+06"),
     ("/arrivals", {"max_count": -1}, "max_count", "[0, 10,000]"),
     # an acceleration run
     ("/accel", {"to_speed": "0 km/h"}, "to_speed", "km/h"),

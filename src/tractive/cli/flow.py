@@ -193,11 +193,7 @@ def arrivals_cmd(
 
     check_out_dir(plot, "plot")
     lam = qty(flow, "veh/h", "1/s", "arrival_rate")
-    ts = qty_list(durations, "s", "s", "duration", max_items=20)
-    shown = [f"{t:g}" for t in ts]  # the table's columns (one per interval, as printed)
-    twice = sorted({x for x in shown if shown.count(x) > 1})
-    if twice:  # two columns of one name: the table showed one of them
-        raise ParameterError("durations", f"each interval once (given {twice[0]} s twice)")
+    ts = qty_list(durations, "s", "s", "durations", max_items=20)
     count(max_count, "max_count", 0, MAX_COUNT)
     result = arrivals_report(lam, ts, max_count)
     pmf = result["pmf"]  # one record per (n, duration), n first

@@ -207,13 +207,27 @@ def los_report(
 
 def arrivals_report(arrival_rate: float, durations: list[float], max_count: int) -> dict[str, Any]:
     """Exponential headways and Poisson arrivals P(n) in each counting interval, n = 0 ..
-    ``max_count`` (seed §2.6); 1/s, s. ``pmf`` has one record per (n, duration)."""
-    from tractive.traffic.arrivals import headway_mean, headway_variance, poisson_pmf
+    ``max_count`` (seed §2.6); 1/s, s. ``pmf`` has one record per (n, duration).
+
+    A bad interval is named by its place, ``durations[1]`` (counted from 0), and an interval
+    given twice is refused: the tables have one column per interval, by its value."""
+    from tractive.traffic.arrivals import arrivals_mean, headway_mean, headway_variance, poisson_pmf
 
     lam = arrival_rate
     if not lam > 0:
         raise ParameterError("arrival_rate", f"must be > 0 veh/h (got {lam * 3600:g} veh/h)")
     ts = np.asarray(durations, dtype=float)
+    if ts.ndim != 1 or ts.size == 0:
+        raise ParameterError("durations", "give at least one counting interval in s")
+    for j, t in enumerate(ts):
+        try:
+            arrivals_mean(lam, t)
+        except ParameterError as exc:
+            raise ParameterError(f"durations[{j}]", exc.message) from None
+    shown = [f"{t:g}" for t in ts]  # the tables' columns (one per interval, as printed)
+    twice = sorted({x for x in shown if shown.count(x) > 1})
+    if twice:
+        raise ParameterError("durations", f"each interval once (given {twice[0]} s twice)")
     pmf = np.asarray(poisson_pmf(np.arange(max_count + 1)[:, None], lam, ts[None, :]))
     return {
         "arrival_rate_per_s": lam,

@@ -18,7 +18,7 @@ from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from typing import Any
 
-from fastapi import FastAPI, Request
+from fastapi import Depends, FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 
@@ -39,7 +39,40 @@ PRESET_FIELDS = {"vehicle": "vehicle", "route": "route", "cycle": "cycle", "scen
 
 
 def _detail(loc: list[Any], msg: str, kind: str) -> JSONResponse:
-    return JSONResponse({"detail": [{"loc": loc, "msg": msg, "type": kind}]}, status_code=422)
+    """HTTP 422 with one error, and the request's warnings (a plausibility warning may be what
+    explains the error: 85 W meant as 85 kW, then a grade it cannot climb)."""
+    from tractive.web.warned import with_warnings
+
+    body = {"detail": [{"loc": loc, "msg": msg, "type": kind}]}
+    return JSONResponse(with_warnings(body), status_code=422)
+
+
+def _query_names(dependant: Any) -> set[str]:
+    """The query parameters an endpoint takes: its own and its dependencies', by alias."""
+    names = {p.alias for p in dependant.query_params}
+    for sub in dependant.dependencies:
+        names |= _query_names(sub)
+    return names
+
+
+async def known_query(request: Request) -> None:
+    """Refuse a query parameter the endpoint does not take (``?curv=200`` for ``?curve=200``
+    was ignored: the answer came without its curve, a CSV where Parquet was asked): HTTP 422
+    naming it and the parameters allowed (a dependency of every API endpoint)."""
+    route = request.scope.get("route")
+    dependant = getattr(route, "dependant", None)
+    if dependant is None or not request.query_params:
+        return
+    allowed = _query_names(dependant)
+    for name in request.query_params:
+        if name not in allowed:
+            from tractive.errors import did_you_mean
+
+            hint = did_you_mean(name, allowed) if allowed else "this endpoint takes none"
+            raise RequestValidationError(
+                [{"loc": ["query", name], "msg": f"unknown query parameter {name!r}; {hint}",
+                  "type": "extra_forbidden", "input": request.query_params[name]}]
+            )  # fmt: skip
 
 
 def tractive_error(request: Request, exc: Exception) -> JSONResponse:
@@ -65,8 +98,11 @@ def validation_error(request: Request, exc: Exception) -> JSONResponse:
     error when the answer was written)."""
     from fastapi.encoders import jsonable_encoder
 
+    from tractive.web.warned import with_warnings
+
     errors = exc.errors() if isinstance(exc, RequestValidationError) else []
-    return JSONResponse({"detail": jsonable(jsonable_encoder(errors))}, status_code=422)
+    body = {"detail": jsonable(jsonable_encoder(errors))}
+    return JSONResponse(with_warnings(body), status_code=422)
 
 
 def internal_error(request: Request, exc: Exception) -> JSONResponse:
@@ -128,18 +164,19 @@ def create_app(
     app.add_exception_handler(TractiveError, tractive_error)
     app.add_exception_handler(RequestValidationError, validation_error)
     app.add_exception_handler(Exception, internal_error)
+    known = [Depends(known_query)]
     for module in (routes_trips, routes_traffic, routes_jobs, routes_page):
-        app.include_router(module.router, prefix=API)
+        app.include_router(module.router, prefix=API, dependencies=known)
     page.mount(app)  # the web page at /
 
-    @app.get(f"{API}/health", summary="Is the server up")
+    @app.get(f"{API}/health", summary="Is the server up", dependencies=known)
     def health() -> dict[str, Any]:
         """``{"status": "ok", "version": ..., "workers": ..., "pid": ...}``: the server's
         number of worker processes (``tractive serve --workers``) and the id of the one that
         answered."""
         return {"status": "ok", "version": app.version, "workers": workers, "pid": os.getpid()}
 
-    @app.get(f"{API}/limits", summary="The work limits of the endpoints")
+    @app.get(f"{API}/limits", summary="The work limits of the endpoints", dependencies=known)
     def limits() -> dict[str, Any]:
         """Every work limit (:mod:`tractive.web.limits`), by name."""
         return {k.lower(): getattr(L, k) for k in dir(L) if k.isupper() and k != "SERIES_COLUMNS"}
