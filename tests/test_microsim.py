@@ -2,6 +2,7 @@
 
 import dataclasses
 import math
+import warnings
 
 import numpy as np
 import pandas as pd
@@ -13,6 +14,7 @@ from scipy.stats import norm
 
 import tractive as tv
 from tractive import microsim as ms
+from tractive.errors import ScenarioWarning
 from tractive.microsim.laws import equilibrium_gap
 from tractive.plots.microsim import plot_time_space
 from tractive.reference import load_micro
@@ -302,7 +304,20 @@ def _follower_brakes(aspects, spacing, block_length=None, dt=0.2):
     metro = tv.preset("metro")
     vmax = 80 / 3.6
     cls = ms.VehicleClass("metro", metro, law="fixed-block", sighting_margin=150.0)
-    sc = ms.Scenario(
+    # with 2 aspects LE = 150 m is below the braking distance 176 m: the scenario warns
+    # (checks.blocks_stop_trains), and the signals' closed form holds all the same
+    unsafe = aspects == 2 and 150.0 < vmax**2 / (2 * metro.emergency_deceleration)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore" if unsafe else "error", ScenarioWarning)
+        sc = _follower_scenario(metro, cls, vmax, spacing, dt, aspects, block_length)
+    res = ms.run(sc)
+    tr = res.trajectories
+    assert res.collisions == 0
+    return bool(tr[tr["vehicle"] == 1]["speed_mps"].min() < vmax - 1e-9), sc
+
+
+def _follower_scenario(metro, cls, vmax, spacing, dt, aspects, block_length):
+    return ms.Scenario(
         route=tv.Route.simple(6000.0, speed_limit=vmax),
         classes=(cls,),
         demand=ms.Demand(
@@ -318,10 +333,6 @@ def _follower_brakes(aspects, spacing, block_length=None, dt=0.2):
         trajectories=True,
         trajectory_every=1,
     )
-    res = ms.run(sc)
-    tr = res.trajectories
-    assert res.collisions == 0
-    return bool(tr[tr["vehicle"] == 1]["speed_mps"].min() < vmax - 1e-9), sc
 
 
 @pytest.mark.parametrize("aspects", [2, 3, 4])
@@ -640,16 +651,18 @@ def test_automatic_train_protection_brakes_harder_than_the_driver():
         fast = ms.VehicleClass(
             "fast", metro, law="fixed-block", sighting_margin=50.0, automatic_brake=atp
         )
-        sc = ms.Scenario(
-            route=tv.Route.simple(6000.0, speed_limit=vmax),
-            classes=(slow, fast),
-            demand=ms.Demand(kind="max", vehicles=2, class_sequence=(0, 1)),
-            duration=600.0,
-            dt=0.2,
-            trajectories=True,
-            trajectory_every=1,
-            block_length=150.0,
-        )
+        # 150 m blocks are shorter than the braking distance (176 m) on purpose: the late red
+        with pytest.warns(ScenarioWarning, match="block_length: 1 × 150 m = 150 m"):
+            sc = ms.Scenario(
+                route=tv.Route.simple(6000.0, speed_limit=vmax),
+                classes=(slow, fast),
+                demand=ms.Demand(kind="max", vehicles=2, class_sequence=(0, 1)),
+                duration=600.0,
+                dt=0.2,
+                trajectories=True,
+                trajectory_every=1,
+                block_length=150.0,
+            )
         res = ms.run(sc)
         assert res.collisions == 0
         tr = res.trajectories
@@ -820,3 +833,33 @@ def test_demand_and_class_keys_the_demand_would_ignore_are_refused(change, field
     )
     with pytest.raises(tv.ParameterError, match=r"classes\[0\]\.entry_speed: is not used"):
         _from(plat)
+
+
+def test_blocks_too_short_to_stop_a_train_warn():
+    """Found by an audit: a given block_length below the braking distance (20 m blocks at
+    80 km/h, aE 1.4 m/s²: 176 m) ran "ok" with gaps a brick-wall stop cannot keep. The seed's
+    rule (§2.5.5) is (n − 2)·LB >= v²/(2·aE); with 2 aspects the sighting margin LE is the only
+    room; the default block length (the rule itself) does not warn."""
+    metro = tv.preset("metro")
+    vmax = 80 / 3.6
+    need = vmax**2 / (2 * metro.emergency_deceleration)
+
+    def scenario(**kw):
+        return ms.Scenario(
+            route=tv.Route.simple(3000.0, speed_limit=vmax),
+            classes=(ms.VehicleClass("metro", metro, law="fixed-block", **kw.pop("cls", {})),),
+            demand=ms.Demand(kind="max", vehicles=2), duration=60.0, dt=0.5, **kw)  # fmt: skip
+
+    with pytest.warns(ScenarioWarning, match=f"1 × 20 m = 20 m is shorter than the emergency "
+                      f"braking distance {need:.0f} m of class metro from 80 km/h"):  # fmt: skip
+        scenario(block_length=20.0)
+    with pytest.warns(ScenarioWarning, match="2 × 80 m = 160 m"):
+        scenario(aspects=4, block_length=80.0)  # 160 m < 176 m
+    with pytest.warns(ScenarioWarning, match=r"classes\[0\]\.sighting_margin: 150 m"):
+        scenario(aspects=2, block_length=500.0, cls={"sighting_margin": 150.0})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ScenarioWarning)
+        scenario()  # LB = the braking distance
+        scenario(block_length=need)
+        scenario(aspects=4, block_length=need / 2)
+        scenario(aspects=2, block_length=300.0, cls={"sighting_margin": need + 1.0})

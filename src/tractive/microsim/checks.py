@@ -109,6 +109,36 @@ def stations_served(sc: Scenario) -> None:
             )
 
 
+def blocks_stop_trains(sc: Scenario) -> None:
+    """A block layout that cannot stop a train warns (ScenarioWarning): the seed's rule
+    (§2.5.5) is that the restrictive blocks before a stop signal hold the braking distance at
+    the line speed, (n − 2)·LB >= vmax²/(2·aE) (with 2 aspects, stop / clear, the sighting
+    margin LE is all there is). With a given ``block_length`` below it the trains run closer
+    than a brick-wall stop allows, and a capacity read off the run is not a safe one (found by
+    an audit: 20 m blocks at 80 km/h ran "ok" with 190 m gaps where 205 m are needed to stop)."""
+    if sc.block_length is None:
+        return
+    n = sc.n_aspects
+    for i, c in enumerate(sc.classes):
+        if c.law != "fixed-block":
+            continue
+        v = min(c.vehicle.line_speed, float(sc.route.speed_limits.max()))
+        need = v * v / (2.0 * c.aE)
+        room = (n - 2) * sc.block_length if n > 2 else c.LE
+        if room < need * (1.0 - 1e-9):
+            what = (f"block_length: {n - 2} × {sc.block_length:g} m = {room:g} m" if n > 2 else
+                    f"classes[{i}].sighting_margin: {room:g} m (with 2 aspects the only room "
+                    "to stop before a stop signal)")  # fmt: skip
+            warnings.warn(
+                f"{what} is shorter than the emergency braking distance {need:.0f} m of class "
+                f"{c.name} from {v * 3.6:g} km/h (aE = {c.aE:g} m/s²): a train may pass a stop "
+                "signal, and the spacing is not brick-wall safe (seed §2.5.5: (n − 2)·LB >= "
+                "v²/(2·aE))",
+                ScenarioWarning,
+                stacklevel=5,
+            )
+
+
 def light_offsets(sc: Scenario) -> None:
     """A light's offset beyond a day (|offset| > 86,400 s): the kernel's (t − offset) mod cycle
     loses its digits (1e300 s froze the light on red); an offset is meant within a cycle."""

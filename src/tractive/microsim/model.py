@@ -24,6 +24,7 @@ from tractive.errors import ParameterError, RoundedInputWarning
 from tractive.microsim import layout as M
 from tractive.microsim.checks import (
     demand_keys_used,
+    blocks_stop_trains,
     light_offsets,
     lights_reachable,
     stations_served,
@@ -411,6 +412,7 @@ class Scenario:
                 )
         if self.block_length is not None:
             _positive("block_length", self.block_length, unit="m")
+            blocks_stop_trains(self)
         elif n == 2 and trains:
             raise ParameterError("block_length", "must be given with 2 aspects (stop / clear)")
         if not (1 <= self.trajectory_every <= 1e9):
