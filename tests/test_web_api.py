@@ -358,7 +358,8 @@ def test_an_error_answer_keeps_the_warnings_before_it(client):
 def test_an_unknown_query_parameter_is_refused(client, method, path, query, hint):
     """Found by an audit: a misspelt query parameter was ignored with HTTP 200 (``?curv=50``
     answered without the curve, ``?fmt=parquet`` with a CSV). It is now 422 naming it."""
-    r = getattr(client, method)(f"{API}{path}?{query}", **({"json": {}} if method == "post" else {}))
+    extra = {"json": {}} if method == "post" else {}
+    r = getattr(client, method)(f"{API}{path}?{query}", **extra)
     assert r.status_code == 422, r.text
     name = query.split("&")[-1].split("=")[0]
     detail = r.json()["detail"][0]

@@ -27,7 +27,6 @@ from tractive.cli.common import (
     qty_list,
     rows_table,
 )
-from tractive.errors import ParameterError
 
 MAX_COUNT = 10_000
 """Largest n of the arrivals table (P(n) of a larger n is below any printable number for flows a

@@ -23,8 +23,8 @@ from tractive.drive.route import Route
 from tractive.errors import ParameterError, RoundedInputWarning
 from tractive.microsim import layout as M
 from tractive.microsim.checks import (
-    demand_keys_used,
     blocks_stop_trains,
+    demand_keys_used,
     light_offsets,
     lights_reachable,
     stations_served,
