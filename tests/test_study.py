@@ -318,3 +318,79 @@ def test_study_keys_without_effect_or_extrapolated_are_refused(tmp_path, extra, 
     ok = {"auxiliary": AUX, "conditions": {"temperature": [-10, 5, 20]}}
     table = load_study(study_dict({**base, **ok}), tmp_path).conditions
     assert table["auxiliary_power"].tolist() == [24e3, 15e3, 6e3]  # linear between the points
+
+
+def test_a_changed_timetable_or_vehicle_file_is_a_changed_input(tmp_path):
+    """Found by an audit: the fingerprint hashed the routes' stops, dwells, grades and limits
+    only, so a store was resumed after the timetable changed (T1's running time 400 -> 100 s)
+    and kept the old late flags; a vehicle file changed in place was not seen either. Both
+    are now changed inputs, refused for the old store; the same inputs give the same print."""
+    feed = write_feed(tmp_path / "feed", lines=1, trips_per_direction=1)
+    (tmp_path / "bus.toml").write_text(Path(load_vehicle_file()).read_text())
+    study = tmp_path / "s.toml"
+    study.write_text('name = "fp"\nvehicles = ["bus.toml"]\ndt = "1 s"\n[feed]\npath = "feed"\n')
+    first = open_study(study).fingerprint
+    assert open_study(study).fingerprint == first
+    times = pd.read_csv(feed / "stop_times.txt", dtype=str)
+    last = times.index[times.trip_id == times.trip_id.iloc[0]][-1]
+    times.loc[last, "arrival_time"] = times.loc[last - 1, "departure_time"]  # a faster run
+    times.to_csv(feed / "stop_times.txt", index=False)
+    second = open_study(study).fingerprint
+    assert second != first
+    bus = tmp_path / "bus.toml"
+    bus.write_text(bus.read_text().replace('auxiliary_power = "', 'auxiliary_power = "1'))
+    assert open_study(study).fingerprint not in (first, second)
+
+
+def load_vehicle_file() -> Path:
+    """The electric-bus preset's file (a vehicle file to copy and change)."""
+    return SRC / "tractive" / "data" / "vehicles" / "electric-bus.toml"
+
+
+def test_vehicle_files_are_relative_to_the_study_file(tmp_path, monkeypatch):
+    """Found by an audit: a study's vehicle file was read relative to the current directory
+    (its feed relative to the study file), so ``tractive study report`` run from elsewhere
+    lost the battery check; it is now relative to the study file, as the feed."""
+    write_feed(tmp_path / "st" / "feed", lines=1, trips_per_direction=1)
+    (tmp_path / "st" / "car.toml").write_text(
+        (SRC / "tractive" / "data" / "vehicles" / "bev-car.toml").read_text())  # fmt: skip
+    study = tmp_path / "st" / "s.toml"
+    study.write_text('name = "rel"\nvehicles = ["car.toml"]\ndt = "1 s"\n[feed]\npath = "feed"\n')
+    monkeypatch.chdir(tmp_path)  # not the study's folder
+    run(open_study(study), tmp_path / "out")
+    from tractive.study.network import network_report
+
+    rep = network_report(tmp_path / "out")
+    assert not any("not loaded" in n for n in rep.notes), rep.notes
+    assert rep.battery.feasible_blocks.sum() == len(rep.blocks)
+
+
+@pytest.mark.parametrize(
+    ("passengers", "field"),
+    [
+        ([2.5, 3], "conditions.passengers[0]"),
+        ({"low": 0.5, "high": 4}, "conditions.passengers.low"),
+    ],
+)
+def test_fractional_passengers_are_refused(passengers, field):
+    """Found by an audit: passengers 2.5 were rounded half to even without a word (2.5 -> 2,
+    3.5 -> 4); the batch takes whole passengers, so the study refuses a fraction."""
+    spec = {"name": "p", "vehicles": ["electric-bus"], "routes": ["demo-urban"],
+            "conditions": {"passengers": passengers}}  # fmt: skip
+    if isinstance(passengers, dict):
+        spec["design"] = {"kind": "monte-carlo", "samples": 10}
+    with pytest.raises(ParameterError, match=r"whole number") as exc:
+        conditions_table(study_dict(spec))
+    assert exc.value.field == field
+
+
+def test_a_monte_carlo_passenger_range_draws_each_count_alike():
+    """Found by an audit: {low = 10, high = 12} drew rounded uniform numbers, 10/11/12 at
+    25/50/25 %; each whole count is now equally likely (1/3 each, to a binomial 5 sigma)."""
+    spec = {"name": "p", "vehicles": ["electric-bus"], "routes": ["demo-urban"],
+            "design": {"kind": "monte-carlo", "samples": 30000, "seed": 3},
+            "conditions": {"passengers": {"low": 10, "high": 12}}}  # fmt: skip
+    share = conditions_table(study_dict(spec)).passengers.value_counts(normalize=True)
+    assert sorted(share.index) == [10, 11, 12]
+    sigma = (1 / 3 * 2 / 3 / 30000) ** 0.5
+    assert all(abs(share[k] - 1 / 3) < 5 * sigma for k in (10, 11, 12))

@@ -301,3 +301,102 @@ def test_store_of_the_earlier_format_refused_by_run_read_with_a_note(store, tmp_
     rep = network_report(old)
     assert any(n.startswith("peak power: the store has rows of format 1") for n in rep.notes)
     assert len(rep.trips) == len(network_report(store).trips)
+
+
+def _two_services_one_block(folder, date=True):
+    """The generated feed with L1's trips split between services WD and SCH (both running every
+    day of 2025) in one block L1-all; returns the study file."""
+    feed = write_feed(folder / "feed", lines=1, trips_per_direction=2, leg=LEG,
+                      stop_spacing=SPACING, speed=SPEED, dwell=DWELL)  # fmt: skip
+    trips = pd.read_csv(feed / "trips.txt", dtype=str)
+    trips["block_id"] = "L1-all"
+    trips.loc[trips.trip_id.str.endswith("T1"), "service_id"] = "SCH"
+    trips.to_csv(feed / "trips.txt", index=False)
+    cal = pd.read_csv(feed / "calendar.txt", dtype=str)
+    pd.concat([cal, cal.assign(service_id="SCH")]).to_csv(feed / "calendar.txt", index=False)
+    day = "service_date = 2025-03-04\n" if date else ""
+    (folder / "s.toml").write_text(STUDY.replace('"electric-bus"', "").replace(
+        '[feed]\npath = "feed"\n', f'[feed]\npath = "feed"\n{day}'))  # fmt: skip
+    return folder / "s.toml"
+
+
+def test_a_block_of_several_services_on_one_date_is_one_block(tmp_path):
+    """Found by an audit: a block was split by service_id, so with a service date a vehicle
+    running a weekday trip and a school-day trip of one block showed two short blocks, each
+    feasible on a battery the whole block exceeds. With a service date a block is its block_id
+    over the services of that day (their ids listed); without one, per service as before."""
+    rep = network_report(run_to(_two_services_one_block(tmp_path / "a"), tmp_path / "a" / "o"))
+    rows = rep.trips[rep.trips.condition == 0]
+    assert sorted(rows.service_id.unique()) == ["SCH", "WD"] and len(rows) == 4
+    b = rep.blocks[rep.blocks.condition == 0]
+    assert len(b) == 1 and b.iloc[0].trips == 4 and b.iloc[0].service_id == "SCH WD"
+    assert b.iloc[0].energy_kwh == pytest.approx(rows.energy_kwh.sum(), rel=1e-12)
+    d = rep.days[rep.days.condition == 0]
+    assert len(d) == 1 and d.iloc[0].service_date == "2025-03-04" and d.iloc[0].blocks == 1
+    # a battery between one service's part and the whole block: not feasible now
+    half = rows[rows.service_id == "WD"].battery_draw_kwh.sum()
+    mid = (half + rows.battery_draw_kwh.sum()) / 2 * 3.6e6
+    one = network_report(tmp_path / "a" / "o", battery=mid).battery
+    assert one[one.condition == 0].feasible_blocks.iloc[0] == 0
+    # without a date the services are other days: a block per service
+    plain = network_report(run_to(_two_services_one_block(tmp_path / "b", date=False),
+                                  tmp_path / "b" / "o"))  # fmt: skip
+    assert len(plain.blocks[plain.blocks.condition == 0]) == 2
+    assert sorted(plain.days.service_id.unique()) == ["SCH", "WD"]
+
+
+def run_to(study_file, out):
+    run(open_study(study_file), out)
+    return out
+
+
+def test_wall_energy_keeps_negative_trips_and_blanks_vehicles_without_a_plug():
+    """Found by an audit: every wall energy <= 0 was dropped, so a downhill trip's -0.52 kWh
+    vanished from the day's sum; now a vehicle charged from the wall keeps its sign, and a
+    vehicle without a plug (fuel, hybrid: its rows hold 0 or its net battery change) is NaN."""
+    veh = {v: load_vehicle(v) for v in ("bev-car", "hybrid-car", "petrol-car")}
+    rows = pd.DataFrame({"vehicle": ["bev-car", "bev-car", "hybrid-car", "petrol-car"],
+                         "condition": 0, "route_id": "R", "service_id": "S", "block_id": "B",
+                         "trip_id": ["a", "b", "a", "a"], "departure_s": [0.0, 10.0, 0.0, 0.0],
+                         "scheduled_running_time_s": 100.0, "status": "ok",
+                         "distance_m": 1000.0, "tank_energy_kwh": [-0.4, 0.2, 0.3, 0.5],
+                         "wall_energy_kwh": [-0.5168, 0.2478, -0.06, 0.0],
+                         "fuel_l": [np.nan, np.nan, 0.1, 0.2],
+                         "running_time_s": 100.0})  # fmt: skip
+    t = trip_table(rows, vehicles=veh)
+    np.testing.assert_array_equal(t.wall_energy_kwh.to_numpy()[:2], [-0.5168, 0.2478])
+    assert t.wall_energy_kwh.iloc[2:].isna().all()
+    from tractive.study.network import day_table
+
+    d = day_table(t).set_index("vehicle")
+    assert d.loc["bev-car", "wall_energy_kwh"] == pytest.approx(-0.269, abs=1e-12)
+
+
+def test_a_partial_store_says_so(tmp_path):
+    """Found by an audit: the report of a partly run store (max_chunks) gave no note; its
+    blocks look shorter, so feasible. It now says how many simulations it holds."""
+    f = _two_services_one_block(tmp_path)
+    f.write_text(f.read_text().replace('dt = "0.5 s"', 'dt = "0.5 s"\nchunk_size = 2'))
+    study = open_study(f)
+    assert len(study.chunks) == 4 and study.simulations == 8  # a trip x 2 conditions each
+    run(study, tmp_path / "o", max_chunks=1)
+    rep = network_report(tmp_path / "o")
+    assert "partial store: 2 of 8 trip simulations are in it" in " ".join(rep.notes)
+    run(study, tmp_path / "o")  # the rest
+    assert not any("partial" in x for x in network_report(tmp_path / "o").notes)
+
+
+def test_route_energy_per_km_is_weighted_by_distance():
+    """Found by an audit: the routes table gave only the mean of the trips' own kWh/km (a
+    short turn weighs as a full trip), which disagrees with the days table's total over total
+    distance; ``energy_kwh_per_km`` is now that total ratio, the mean beside it."""
+    from tractive.study.network import route_table
+
+    trips = pd.DataFrame({"route_id": "R", "vehicle": "v", "trip_id": ["full", "turn"],
+                          "distance_km": [2.006, 0.5015], "energy_kwh": [-0.4518, 0.05175],
+                          "running_time_s": 1.0, "delay_s": 0.0, "late": False})  # fmt: skip
+    trips["energy_kwh_per_km"] = trips.energy_kwh / trips.distance_km
+    r = route_table(trips).iloc[0]
+    assert r.energy_kwh_per_km == pytest.approx((-0.4518 + 0.05175) / 2.5075, rel=1e-12)
+    assert r.energy_kwh_per_km_mean == pytest.approx(trips.energy_kwh_per_km.mean(), rel=1e-12)
+    assert r.energy_kwh_per_km_min <= r.energy_kwh_per_km <= r.energy_kwh_per_km_max

@@ -121,7 +121,8 @@ def query_cmd(
 
 _ROUTE_COLS = (
     ("route_id", "route"), ("vehicle", "vehicle"), ("trips", "trips"),
-    ("energy_kwh_per_km_mean", "energy/km mean [kWh/km]"),
+    ("energy_kwh_per_km", "energy/km [kWh/km]"),
+    ("energy_kwh_per_km_mean", "trip mean [kWh/km]"),
     ("energy_kwh_per_km_min", "min [kWh/km]"), ("energy_kwh_per_km_max", "max [kWh/km]"),
     ("delay_s_max", "max delay [s]"), ("late_share", "late share [-]"),
     ("peak_traction_power_kw", "peak traction [kW]"),

@@ -24,8 +24,9 @@ from tractive.plots._style import finish
 
 
 def plot_energy_per_km(routes: pd.DataFrame, path: str | Path | None = None) -> Any:
-    """Bars of ``energy_kwh_per_km_mean`` by route (x) and vehicle (colour), whiskers from
-    ``energy_kwh_per_km_min`` to ``_max`` (the spread over trips and conditions); ``routes``:
+    """Bars of ``energy_kwh_per_km`` (the route's energy over its distance) by route (x) and
+    vehicle (colour), whiskers from ``energy_kwh_per_km_min`` to ``_max`` (the spread of the
+    trips' own figures over trips and conditions); ``routes``:
     :func:`tractive.study.network.route_table`."""
     route_ids = sorted(routes["route_id"].unique())
     vehicles = sorted(routes["vehicle"].unique())
@@ -34,14 +35,17 @@ def plot_energy_per_km(routes: pd.DataFrame, path: str | Path | None = None) -> 
     fig, ax = plt.subplots(figsize=(max(6.0, 1.2 * len(route_ids) + 3.0), 4.5))
     for k, veh in enumerate(vehicles):
         r = routes[routes["vehicle"] == veh].set_index("route_id").reindex(route_ids)
-        mean = r["energy_kwh_per_km_mean"].to_numpy()
+        mean = r["energy_kwh_per_km"].to_numpy()
         err = np.vstack([mean - r["energy_kwh_per_km_min"], r["energy_kwh_per_km_max"] - mean])
         ax.bar(x + (k - (len(vehicles) - 1) / 2) * width, mean, width, label=veh,
                yerr=err, capsize=3, error_kw={"lw": 0.9})  # fmt: skip
     ax.set_xticks(x, route_ids, rotation=30 if len(route_ids) > 6 else 0)
     ax.set_xlabel("route")
     ax.set_ylabel("energy per km [kWh/km]")
-    ax.set_title("Energy per km by route\n(bar: mean; whiskers: min-max over trips and conditions)")
+    ax.set_title(
+        "Energy per km by route\n(bar: energy / distance of all its trips; whiskers: "
+        "min-max of the trips over trips and conditions)"
+    )
     ax.legend(title="vehicle", fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.grid(axis="y", alpha=0.3)
     return finish(fig, path)

@@ -64,6 +64,13 @@ class Study:
     folder: Path | None = None
     """The folder of the study file (its paths are relative to it); None: not known."""
 
+    def vehicle_path(self, name: str) -> str:
+        """A vehicle of the study as :func:`~tractive.physics.vehicle.load_vehicle` takes it:
+        a file (``.toml``) relative to the study file's folder, as the feed and route files
+        are (before, relative to the current directory: ``tractive study report`` run from
+        elsewhere lost the battery check), or a preset name."""
+        return vehicle_path(self.folder, name)
+
     @property
     def simulations(self) -> int:
         """Trip simulations of the study: trips × vehicles × conditions."""
@@ -81,6 +88,7 @@ def conditions_table(spec: StudyFile) -> pd.DataFrame:
     if "temperature" in given and not spec.auxiliary:
         raise ParameterError("auxiliary", "temperature needs [[auxiliary]] points (°C, power)")
     _check_unused(spec, given)
+    _whole_passengers(given.get("passengers"))
     if spec.design.kind == "grid":
         for key, v in given.items():
             if isinstance(v, Uniform):
@@ -92,15 +100,17 @@ def conditions_table(spec: StudyFile) -> pd.DataFrame:
         if n is None:
             raise ParameterError("design.samples", "a monte-carlo design needs samples >= 1")
         rng = np.random.default_rng(spec.design.seed)
-        cols = {}
+        cols: dict[str, np.ndarray] = {}
         for key, v in given.items():
-            if isinstance(v, Uniform):
+            if isinstance(v, Uniform) and key == "passengers":  # each count equally likely
+                cols[key] = rng.integers(round(v.low), round(v.high), n, endpoint=True)
+            elif isinstance(v, Uniform):
                 cols[key] = rng.uniform(v.low, v.high, n)
             else:
                 cols[key] = rng.choice(np.asarray(v, float), n)
         df = pd.DataFrame(cols, index=range(n))
     if "passengers" in df:
-        df["passengers"] = np.round(df["passengers"]).astype(int)
+        df["passengers"] = df["passengers"].astype(int)  # whole numbers (_whole_passengers)
     if "temperature" in df and spec.auxiliary:
         pts = sorted(spec.auxiliary, key=lambda p: p.temperature)
         df["auxiliary_power"] = np.interp(
@@ -108,6 +118,30 @@ def conditions_table(spec: StudyFile) -> pd.DataFrame:
         )
     df.insert(0, "condition", np.arange(len(df)))
     return df
+
+
+def _whole_passengers(value: object) -> None:
+    """Passengers are whole numbers: a list of them, or a range with whole ends whose counts a
+    Monte Carlo design draws each equally likely. Before, 2.5 was rounded half to even (2, and
+    3.5 to 4) without a word, and a range {low = 10, high = 12} drew 10, 11, 12 at 25/50/25 %
+    (rounded uniform draws; found by an audit). The batch kernel takes whole passengers (their
+    mass is passengers × passenger_mass): for a mean load, vary the mass (or list the counts)."""
+    if value is None:
+        return
+    if isinstance(value, Uniform):
+        for end in ("low", "high"):
+            x = getattr(value, end)
+            if x != round(x):
+                raise ParameterError(
+                    f"conditions.passengers.{end}", f"must be a whole number (got {x:g})"
+                )
+        return
+    for i, x in enumerate(value):  # type: ignore[arg-type]
+        if x != round(x):
+            raise ParameterError(
+                f"conditions.passengers[{i}]",
+                f"must be a whole number of passengers (got {x:g})",
+            )
 
 
 def _check_unused(spec: StudyFile, given: dict[str, object]) -> None:
@@ -178,13 +212,18 @@ def load_study(spec: StudyFile, folder: Path) -> Study:
     varied = varied_columns(cond)
     for name in spec.vehicles:  # a bad condition is refused before any run
         try:
-            check_variations(load_vehicle(name), varied)  # as the run loads it
+            check_variations(load_vehicle(vehicle_path(folder, name)), varied)  # as the run
         except ParameterError as exc:
             field = f"conditions.{exc.field}" if exc.field in varied else exc.field
             raise ParameterError(field, f"{exc.message} (vehicle {name})") from None
     chunks = _chunks(trips, spec, len(cond))
-    fingerprint = _fingerprint(spec, trips, cond)
+    fingerprint = _fingerprint(spec, trips, cond, folder)
     return Study(spec, tuple(trips), cond, chunks, problems, fingerprint, folder.resolve())
+
+
+def vehicle_path(folder: Path | None, name: str) -> str:
+    """:meth:`Study.vehicle_path` for a study file in ``folder`` (None: the current one)."""
+    return name if folder is None or Path(name).suffix != ".toml" else str(folder / name)
 
 
 def _read_elev(path: Path):  # type: ignore[no-untyped-def]
@@ -216,15 +255,32 @@ def _chunks(trips: list[GtfsTrip | Route], spec: StudyFile, n_cond: int) -> tupl
     return tuple(out)
 
 
-def _fingerprint(spec: StudyFile, trips: list[GtfsTrip | Route], cond: pd.DataFrame) -> str:
-    """A hash of what the results depend on: the study, the trips' routes, the conditions."""
+def _fingerprint(
+    spec: StudyFile, trips: list[GtfsTrip | Route], cond: pd.DataFrame, folder: Path
+) -> str:
+    """A hash of what the results depend on: the study, the trips (their ids, schedule and
+    whole route: length, stops, dwells, grades, limits, curves, each with its positions), the
+    vehicles (the values they load with: a vehicle file changed in place changes it), the
+    conditions. Before, only the routes' stops, dwells, grades and limits (not their positions)
+    were hashed: a store of a changed timetable (T1's running time 400 -> 100 s) was resumed
+    with the old late flags, found by an audit; a store of that version is refused now (run it
+    into a new folder)."""
     dump = spec.model_dump(mode="json")
     if dump.get("feed") and dump["feed"].get("service_date") is None:
-        del dump["feed"]["service_date"]  # a key added later: the stores before it still match
+        del dump["feed"]["service_date"]
     h = hashlib.sha256(json.dumps(dump, sort_keys=True).encode())
     for t in trips:
         r = t.route if isinstance(t, GtfsTrip) else t
-        for a in (r.stop_positions, r.dwell_times, r.grades, r.speed_limits):
-            h.update(np.ascontiguousarray(a).tobytes())
+        if isinstance(t, GtfsTrip):
+            ids = (t.trip_id, t.route_id, t.service_id, t.block_id, *t.stop_ids)
+            h.update(json.dumps(ids).encode())
+            h.update(np.ascontiguousarray(t.stop_arrivals, dtype=float).tobytes())
+            h.update(np.ascontiguousarray(t.stop_departures, dtype=float).tobytes())
+        h.update(np.float64(r.length).tobytes())
+        for a in (r.stop_positions, r.dwell_times, r.grade_positions, r.grades,
+                  r.limit_positions, r.speed_limits, r.curve_positions, r.curve_radii):  # fmt: skip
+            h.update(np.ascontiguousarray(a, dtype=float).tobytes())
+    for name in spec.vehicles:
+        h.update(load_vehicle(vehicle_path(folder, name)).to_toml().encode())
     h.update(pd.util.hash_pandas_object(cond, index=False).to_numpy().tobytes())
     return h.hexdigest()[:16]

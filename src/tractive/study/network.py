@@ -37,7 +37,7 @@ from tractive._checks import check_range
 from tractive.errors import ParameterError, TractiveError
 from tractive.physics.energy import J_PER_KWH
 from tractive.physics.vehicle import Vehicle, load_vehicle
-from tractive.study.design import Study, load_study
+from tractive.study.design import Study, load_study, vehicle_path
 from tractive.study.run import LATE_MARGIN, late_of
 from tractive.study.schema import study_dict
 from tractive.study.store import FORMAT, MANIFEST, query, store_format
@@ -117,7 +117,15 @@ def trip_table(
     out["status"] = df["status"].astype(str)
     out["distance_km"] = df["distance_m"] / 1000.0
     out["energy_kwh"] = df["tank_energy_kwh"]
-    out["wall_energy_kwh"] = df["wall_energy_kwh"].where(df["wall_energy_kwh"] > 0)
+    # from the wall: a vehicle charged from it (electric, with a battery model), negative
+    # where the trip regenerates more than it draws (the saving at the next charge; the sums
+    # keep it); NaN for the others (fuel, hybrids, an energy chain's vehicle: their rows hold 0
+    # or a hybrid's net battery change). Before, every value <= 0 was dropped: a downhill
+    # trip's -0.52 kWh vanished from the day's sum (found by an audit).
+    wall = df["wall_energy_kwh"]
+    known = df["vehicle"].map(lambda v: vehicles.get(v) is not None).to_numpy(dtype=bool)
+    plugged = df["vehicle"].map(lambda v: _plugged(vehicles.get(v))).to_numpy(dtype=bool)
+    out["wall_energy_kwh"] = wall.where(np.where(known, plugged, wall != 0))
     out["fuel_l"] = df["fuel_l"] if "fuel_l" in df else np.nan
     out["energy_kwh_per_km"] = out["energy_kwh"] / out["distance_km"]
     cells = df["cell_energy_kwh"] if "cell_energy_kwh" in df else 0.0 * df["tank_energy_kwh"]
@@ -133,6 +141,11 @@ def trip_table(
         if col in df:
             out[col] = df[col]
     return out.reset_index(drop=True)
+
+
+def _plugged(v: Vehicle | None) -> bool:
+    """True for a vehicle charged from the wall: electric with a battery model."""
+    return _electric(v) and _battery_model(v)
 
 
 def _battery_model(v: Vehicle | None) -> bool:
@@ -155,18 +168,33 @@ def _blocks_of(trips: pd.DataFrame) -> pd.DataFrame:
     return out
 
 
-def block_table(trips: pd.DataFrame) -> pd.DataFrame:
+def _services(ids: pd.Series) -> str:
+    """The service ids of a group, sorted, space-separated."""
+    return " ".join(sorted({str(x) for x in ids}))
+
+
+def block_table(trips: pd.DataFrame, one_day: bool = False) -> pd.DataFrame:
     """One row per block, vehicle and condition: its trips in order of departure (``trip_ids``,
     space-separated), first departure and last arrival (s of the service day), the sums of
     :data:`_SUMS`, late trips, trips whose run did not end ``ok`` (``trips_not_ok``) and
     ``max_draw_kwh``: the largest cumulative battery draw at the end of a trip of the block
-    (the sum, unless a later trip gives energy back)."""
+    (the sum, unless a later trip gives energy back).
+
+    ``one_day``: the trips are those of one date (a study's ``service_date``): a block is its
+    ``block_id`` over every service running that day (GTFS lets one block hold trips of
+    several services, a weekday block with school-day extras), ``service_id`` lists them;
+    otherwise a block is a ``block_id`` within one service (services of other days do not
+    add up). Before, a block was always split by service: with a service date the battery
+    check saw two short blocks where one vehicle runs both (found by an audit: 0.27 + 0.21 kWh
+    of one block over a 0.4 kWh battery counted feasible)."""
     t = _blocks_of(trips).sort_values(["departure_s", "trip_id"], kind="stable")
-    keys = ["vehicle", "condition", "service_id", "block", "block_source"]
+    keys = ["vehicle", "condition", *([] if one_day else ["service_id"]), "block", "block_source"]
     cum = t.groupby(keys, sort=False)["battery_draw_kwh"].cumsum()
     t = t.assign(_cum=cum.where(t["battery_draw_kwh"].notna()), _not_ok=_not_ok(t))
     g = t.groupby(keys, sort=True)
     out = g[list(_SUMS)].sum(min_count=1)
+    if one_day:
+        out.insert(0, "service_id", g["service_id"].agg(_services))
     out.insert(0, "trips", g.size())
     out.insert(1, "trip_ids", g["trip_id"].agg(" ".join))
     out.insert(2, "first_departure_s", g["departure_s"].min())
@@ -177,17 +205,27 @@ def block_table(trips: pd.DataFrame) -> pd.DataFrame:
     out["max_draw_kwh"] = g["_cum"].max().clip(lower=0.0)
     cond = [c for c in CONDITION_COLUMNS if c in t]
     out = out.join(g[cond].first()) if cond else out
-    return out.reset_index().rename(columns={"block": "block_id"})
+    out = out.reset_index().rename(columns={"block": "block_id"})
+    lead = ["vehicle", "condition", "service_id", "block_id", "block_source"]
+    return out[[*lead, *[c for c in out.columns if c not in lead]]]
 
 
-def day_table(trips: pd.DataFrame) -> pd.DataFrame:
-    """One row per service day (``service_id``), vehicle and condition: trips, blocks and the
-    sums of the day's trips (distance, energy, wall energy, fuel, battery draw), late trips."""
+def day_table(trips: pd.DataFrame, service_date: str | None = None) -> pd.DataFrame:
+    """One row per service day, vehicle and condition: trips, blocks and the sums of the day's
+    trips (distance, energy, wall energy, fuel, battery draw), late trips. A day is a
+    ``service_id``, or with ``service_date`` (the study's: its trips run that date) that date,
+    over every service running then (``service_id`` lists them; blocks as
+    :func:`block_table` with ``one_day``)."""
     t = _blocks_of(trips).assign(_not_ok=lambda d: _not_ok(d))
-    g = t.groupby(["vehicle", "condition", "service_id"], sort=True)
+    if service_date is not None:
+        t = t.assign(service_date=service_date)
+    keys = ["vehicle", "condition", "service_date" if service_date else "service_id"]
+    g = t.groupby(keys, sort=True)
     out = g[["distance_km", "energy_kwh", "wall_energy_kwh", "fuel_l", "battery_draw_kwh"]].sum(
         min_count=1
     )
+    if service_date is not None:
+        out.insert(0, "service_id", g["service_id"].agg(_services))
     out.insert(0, "trips", g.size())
     out.insert(1, "blocks", g["block"].nunique())
     out["energy_kwh_per_km"] = out["energy_kwh"] / out["distance_km"]
@@ -227,8 +265,9 @@ def route_day_table(trips: pd.DataFrame) -> pd.DataFrame:
 
 
 def route_table(trips: pd.DataFrame) -> pd.DataFrame:
-    """One row per route and vehicle over its trips and every condition: energy per km (mean,
-    min, max; the spread over trips and conditions), energy per trip (mean), running time
+    """One row per route and vehicle over its trips and every condition: energy per km (the
+    route's energy over its distance, ``energy_kwh_per_km``; and the trips' own figures: mean,
+    min, max, the spread over trips and conditions), energy per trip (mean), running time
     (mean) and delay (max), the share of late trips, and the peak power (max) when the trips
     carry it."""
     g = trips.groupby(["route_id", "vehicle"], sort=True)
@@ -237,6 +276,9 @@ def route_table(trips: pd.DataFrame) -> pd.DataFrame:
         {
             "trips": g["trip_id"].nunique(),
             "simulations": g.size(),
+            # the route's energy over its distance (as the days table gives it): a short turn
+            # weighs by its km; the mean of the trips' own figures weighs each trip alike
+            "energy_kwh_per_km": g["energy_kwh"].sum(min_count=1) / g["distance_km"].sum(),
             "energy_kwh_per_km_mean": e.mean(),
             "energy_kwh_per_km_min": e.min(),
             "energy_kwh_per_km_max": e.max(),
@@ -304,11 +346,38 @@ def study_of_store(out: str | Path) -> Study | None:
     return study if study.fingerprint == man.get("fingerprint") else None
 
 
-def _vehicles(names: list[str], notes: list[str]) -> dict[str, Vehicle]:
+def _partial(out: str | Path, rows: int) -> str | None:
+    """A note when the store holds fewer rows than its study's simulations (a run stopped or
+    still going, ``max_chunks``): its sums, blocks and battery check cover the rows present
+    only, and a block with trips in the missing chunks looks shorter, so feasible (before, the
+    report said nothing; found by an audit)."""
+    man = json.loads((Path(out) / MANIFEST).read_text(encoding="utf-8"))
+    total = man.get("simulations")
+    if not isinstance(total, int) or rows >= total:
+        return None
+    return (
+        f"partial store: {rows:,} of {total:,} trip simulations are in it; the sums, the "
+        "blocks and the battery check cover those only (a block whose other trips are "
+        "missing looks shorter): run the study again into the same --out to finish it"
+    )
+
+
+def _service_date(out: str | Path) -> str | None:
+    """The study's ``feed.service_date`` (ISO text) from the store's manifest, or None."""
+    man = json.loads((Path(out) / MANIFEST).read_text(encoding="utf-8"))
+    date = ((man.get("spec") or {}).get("feed") or {}).get("service_date")
+    return None if date is None else str(date)
+
+
+def _vehicles(names: list[str], notes: list[str], out: str | Path) -> dict[str, Vehicle]:
+    """The vehicles of the rows, by name; files relative to the study file's folder (the
+    manifest's ``folder``), as the run loaded them."""
+    man = json.loads((Path(out) / MANIFEST).read_text(encoding="utf-8"))
+    folder = Path(man["folder"]) if man.get("folder") else None
     found = {}
     for name in names:
         try:
-            found[name] = load_vehicle(name)
+            found[name] = load_vehicle(vehicle_path(folder, name))
         except (TractiveError, OSError) as exc:
             notes.append(f"vehicle {name}: not loaded ({exc}); no battery check for it")
     return found
@@ -331,7 +400,10 @@ def network_report(
     if rows.empty:
         raise ParameterError("dir", f"{out} holds no results yet (run the study first)")
     notes: list[str] = []
-    vehicles = _vehicles(sorted(rows["vehicle"].unique()), notes)
+    partial = _partial(out, len(rows))
+    if partial:
+        notes.append(partial)
+    vehicles = _vehicles(sorted(rows["vehicle"].unique()), notes, out)
     trips = trip_table(rows, late, vehicles)
     fmt = store_format(out)
     if fmt != FORMAT:
@@ -339,7 +411,8 @@ def network_report(
             f"peak power: the store has rows of format {fmt}, without it (this version "
             f"writes format {FORMAT}); run the study into a new folder"
         )
-    blocks = block_table(trips)
+    date = _service_date(out)
+    blocks = block_table(trips, one_day=date is not None)
     n_bad = int(_not_ok(trips).sum())
     if n_bad:
         notes.append(f"{n_bad} trip simulations did not end ok (status): their energy covers "
@@ -353,7 +426,7 @@ def network_report(
     for v, e in usable.items():
         if not np.isfinite(e) and _electric(vehicles.get(v)):
             notes.append(f"battery: {v} has no battery model; give the usable energy (battery)")
-    return NetworkReport(trips, blocks, day_table(trips), route_table(trips),
+    return NetworkReport(trips, blocks, day_table(trips, date), route_table(trips),
                          battery_table(blocks, usable), route_day_table(trips), late, usable,
                          tuple(notes))  # fmt: skip
 

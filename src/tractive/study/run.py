@@ -40,7 +40,7 @@ def run_trips(
     for i in trips:
         trip = study.trips[i]
         route = trip.route if isinstance(trip, GtfsTrip) else trip
-        df = simulate_many(vehicle, route, study.spec.dt, **varied)
+        df = simulate_many(study.vehicle_path(vehicle), route, study.spec.dt, **varied)
         df = df.drop(columns=[k for k in varied if k in df.columns])
         frames.append(pd.concat([_labels(study, trip, vehicle, cond), df], axis=1))
     return pd.concat(frames, ignore_index=True)
