@@ -47,6 +47,22 @@ def test_time_matches_the_two_phase_closed_form():
     assert run.bands["cumulative_time_s"].iloc[-1] == pytest.approx(run.time, rel=1e-9)
 
 
+@pytest.mark.parametrize("to_kmh", [200.0, 250.0, 500.0])
+def test_a_fast_car_reaches_high_speeds_by_the_closed_form(to_kmh):
+    """Found by an audit: a run above 180 km/h of a car with no (or a high) top speed asked its
+    trace for to_speed + 100 m/s, over the traces' 540 km/h bound, and was refused naming an
+    internal field (speed_mps[1]); now the trace is capped there. Reference: the two-phase
+    closed form of the test above (no resistance: the car has no top speed)."""
+    veh = _vehicle(max_power="400 kW")
+    f = 0.7 * 1000 * G
+    me = veh.equivalent_mass
+    v_star = 0.9 * 400e3 / f
+    v = to_kmh / 3.6
+    closed = me * v_star / f + me * (v**2 - v_star**2) / (2 * 0.9 * 400e3)
+    run = acceleration_run(veh, v, dt=0.01)
+    assert run.time == pytest.approx(closed, abs=2e-3)
+
+
 def test_rollout_is_the_closed_form_time_to_one_foot():
     """Reference: under the adhesion limit the acceleration is a = μ·W/ME from the start, so
     the one-foot rollout point is passed at sqrt(2·0.3048 m/a); the time counted from there is

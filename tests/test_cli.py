@@ -310,3 +310,13 @@ def test_arrivals_with_an_interval_twice_is_refused():
 def test_a_directory_given_as_a_route_is_named_so(tmp_path):
     res = run("run", "--vehicle", "car", "--route", str(tmp_path))
     assert res.exit_code == 2 and "is a directory" in res.output
+
+
+def test_an_accepted_trace_miss_says_exit_code_0():
+    """Found by an audit: with --allow-trace-miss the status line still said "(exit code 3;
+    --allow-trace-miss accepts it)" while the command exited 0."""
+    res = run("cycle", "--vehicle", "urban-bus", "--cycle", "us06", "--allow-trace-miss")
+    assert res.exit_code == 0
+    assert "(accepted by --allow-trace-miss: exit code 0)" in res.stderr
+    res = run("cycle", "--vehicle", "urban-bus", "--cycle", "us06")
+    assert res.exit_code == 3 and "(exit code 3; --allow-trace-miss accepts it)" in res.stderr

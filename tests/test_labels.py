@@ -53,3 +53,27 @@ def test_cycle_trips_carry_the_label_values():
         "label_energy_wall_kwh_per_100km": pytest.approx(e["energy_wall_kwh_per_100km"] / 0.7)
     }
     assert epa_label(s, "wltc") == {}
+
+
+def test_the_label_applies_to_the_test_trace_itself_only():
+    """Found by an audit: the EPA label was chosen by the cycle's name, so a user's graded trace
+    saved as ``hwfet.csv`` got a highway label (19.4 mpg), as did a run against a head wind or
+    one that missed the trace. The label equations are fits to the test: the built-in trace,
+    level, still air, followed (status ok)."""
+    import numpy as np
+
+    import tractive as tv
+    from tractive.drive.cycles import DriveCycle, cycle_preset
+    from tractive.drive.report import trip_report
+
+    def labelled(*args, **kw):
+        return "epa_label" in trip_report(tv.follow_cycle(*args, dt=1.0, **kw))
+
+    u = cycle_preset("udds")
+    assert labelled("petrol-car", "udds") and labelled("bev-car", "hwfet")
+    assert not labelled("petrol-car", "udds", head_wind=5.0)
+    graded = DriveCycle(time=u.time, speed=u.speed, grade=np.full(u.time.size, 0.03), name="hwfet")
+    assert not labelled("petrol-car", graded)
+    same = DriveCycle(time=u.time, speed=u.speed, grade=np.zeros(u.time.size), name="udds")
+    assert labelled("petrol-car", same)  # the same trace from a file: the same test
+    assert not labelled("urban-bus", "udds")  # no engine map: no label either way

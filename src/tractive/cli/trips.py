@@ -160,15 +160,20 @@ def _report_trip(trip: Any, out: Path | None, as_json: bool, stem: str, allow_mi
         for w in written:
             console.print(f"wrote {w}")
     if status != "ok":
-        typer.echo(f"status: {status}: {_status_line(summary)}", err=True)
-        if not (allow_miss and status == "trace-missed"):
+        accepted = allow_miss and status == "trace-missed"
+        typer.echo(f"status: {status}: {_status_line(summary, accepted)}", err=True)
+        if not accepted:
             raise typer.Exit(EXIT_STATUS)
 
 
-def _status_line(summary: dict[str, Any]) -> str:
-    """One line that says why a run's status is not ok, and the exit code."""
+def _status_line(summary: dict[str, Any], accepted: bool = False) -> str:
+    """One line that says why a run's status is not ok, and the exit code (0 when
+    ``--allow-trace-miss`` accepted a missed trace: the line said 3 while the command exited 0,
+    found by an audit)."""
     from tractive.drive.report import status_line
 
+    if accepted:
+        return f"{status_line(summary)} (accepted by --allow-trace-miss: exit code 0)"
     if summary.get("status") == "trace-missed":
         return f"{status_line(summary)} (exit code 3; --allow-trace-miss accepts it)"
     return f"{status_line(summary)} (exit code 3)"

@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from tractive._checks import check_range
-from tractive.drive.cycles import DriveCycle
+from tractive.drive.cycles import MAX_TRACE_SPEED, DriveCycle
 from tractive.drive.result import Trip
 from tractive.drive.trip import follow_cycle
 from tractive.errors import InfeasibleError, ParameterError
@@ -128,8 +128,11 @@ def acceleration_run(
             f"{grade * 100:g} % (its maximum speed there is {v_eq * 3.6:.1f} km/h, limited by "
             f"{limit})"
         )
-    # a trace far above the vehicle's reach: every step at the traction limit
+    # a trace far above the vehicle's reach: every step at the traction limit, within the
+    # traces' own bound (MAX_TRACE_SPEED, 540 km/h: before, 0-200 km/h of a car whose top
+    # speed is above 270 km/h asked for more and was refused naming speed_mps[1])
     ask = min(2.0 * v_eq, to_speed + 100.0) if np.isfinite(v_eq) else to_speed + 100.0
+    ask = min(ask, MAX_TRACE_SPEED)
     cyc = DriveCycle(
         time=np.array([0.0, dt, MAX_RUN_TIME]),
         speed=np.array([from_speed, ask, ask]),

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from tractive.drive.result import Trip
 from tractive.physics.forces import ForceDiagram
 from tractive.physics.vehicle import Vehicle
@@ -48,13 +50,35 @@ def trip_report(trip: Trip) -> dict[str, Any]:
     }
     if trip.cycle is not None and trip.cycle.phases:  # else empty (a route, a cycle without)
         data["cycle_phases"] = table_records(trip.cycle_phase_table())
-    label = epa_label(summary, trip.cycle.name) if trip.cycle is not None else {}
+    label = epa_label(summary, trip.cycle.name) if label_applies(trip) else {}
     if label:
         data["epa_label"] = label
     terms = trip.ledger.loss_terms()
     if terms:  # a powertrain model: where its energy goes
         data["losses"] = loss_report(trip.ledger.source_energy, terms)
     return data
+
+
+def label_applies(trip: Trip) -> bool:
+    """Whether the EPA label equations apply to ``trip``: the built-in UDDS or HWFET trace
+    itself (its samples, level), followed (status ok) in still air. The equations are fits to
+    the test's own conditions; before, a label was chosen by the cycle's name (a user's graded
+    trace saved as ``hwfet.csv`` got a highway label, a run against a 100 km/h head wind or one
+    that missed the trace got one too; found by an audit)."""
+    from tractive.drive.cycles import cycle_preset
+    from tractive.drive.labels import CYCLE_KIND
+
+    cyc = trip.cycle
+    if cyc is None or cyc.name.lower() not in CYCLE_KIND or trip.status != "ok":
+        return False
+    if trip.head_wind != 0.0:
+        return False
+    ref = cycle_preset(cyc.name.lower())
+    return (
+        cyc.time.shape == ref.time.shape
+        and bool(np.array_equal(cyc.time, ref.time) and np.array_equal(cyc.speed, ref.speed))
+        and not np.any(cyc.grade)
+    )
 
 
 def loss_report(source: float, terms: list[tuple[str, float]]) -> dict[str, Any]:
