@@ -89,6 +89,53 @@ def test_cycle_phase_table_adds_up_to_the_trip(vehicle, cycle, dt):
         np.testing.assert_allclose(df["distance_m"], [x for _, _, x in WLTC_PHASES], atol=1.0)
 
 
+@pytest.mark.parametrize("vehicle", ["hybrid-car", "series-hybrid-car", "bev-car"])
+def test_cycle_phases_give_the_battery_energy_of_each_phase(vehicle):
+    """Found by an audit: a hybrid's phase table gave each phase's fuel with no word that the
+    battery gave a quarter of the low phase's energy and the medium phase put it back; each
+    phase now carries the energy out of the battery terminals, which adds up to the ledger's
+    and, for a battery car, is its tank energy; NaN without a battery."""
+    trip = tv.follow_cycle(vehicle, "wltc", dt=1.0)
+    df = trip.cycle_phase_table()
+    assert df["battery_energy_kwh"].sum() == pytest.approx(
+        trip.ledger.battery_energy / 3.6e6, rel=1e-9, abs=1e-12)  # fmt: skip
+    if vehicle == "bev-car":
+        np.testing.assert_allclose(df["battery_energy_kwh"], df["tank_energy_kwh"], rtol=1e-12)
+    else:  # the battery gives in some phases and takes in others
+        assert (df["battery_energy_kwh"] > 0).any() and (df["battery_energy_kwh"] < 0).any()
+    assert tv.follow_cycle("car", "wltc").cycle_phase_table()["battery_energy_kwh"].isna().all()
+
+
+def test_cycle_out_files_hold_both_phase_tables_and_the_label(tmp_path):
+    """Found by an audit: ``tractive cycle --out`` wrote the driving phases (accelerate ...
+    dwell) as ``cycle_phases.csv`` and the test's phases and the EPA label in no file. Now
+    ``cycle_driving_phases.csv``, ``cycle_cycle_phases.csv`` and ``epa_label`` in the summary
+    JSON, equal to what ``--json`` prints."""
+    import json
+
+    from tractive.cli.entry import main as cli
+
+    def run(*args):
+        with pytest.raises(SystemExit) as exc:
+            cli(list(args))
+        assert exc.value.code == 0
+
+    run("cycle", "--vehicle", "petrol-car", "--cycle", "udds", "--out", str(tmp_path / "u"))
+    trip = tv.follow_cycle("petrol-car", "udds", dt=1.0)
+    test = pd.read_csv(tmp_path / "u" / "cycle_cycle_phases.csv")
+    assert test["phase"].tolist() == ["transient", "stabilized"]
+    np.testing.assert_allclose(test["tank_energy_kwh"], trip.cycle_phase_table()["tank_energy_kwh"])
+    driving = pd.read_csv(tmp_path / "u" / "cycle_driving_phases.csv")
+    assert set(driving["phase"]) <= {"accelerate", "cruise", "coast", "brake", "dwell"}
+    summary = json.loads((tmp_path / "u" / "cycle_summary.json").read_text())
+    from tractive.drive.report import trip_report
+
+    assert summary["epa_label"] == pytest.approx(trip_report(trip)["epa_label"], rel=1e-12)
+    run("cycle", "--vehicle", "petrol-car", "--cycle", "hwfet", "--out", str(tmp_path / "h"))
+    assert not (tmp_path / "h" / "cycle_cycle_phases.csv").exists()  # HWFET has no phases
+    assert "epa_label" in json.loads((tmp_path / "h" / "cycle_summary.json").read_text())
+
+
 def test_no_cycle_phases():
     assert tv.follow_cycle("car", "hwfet").cycle_phase_table().empty
     assert tv.simulate("tram", "tram-line").cycle_phase_table().empty

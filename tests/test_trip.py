@@ -412,7 +412,7 @@ def test_trip_write_files_read_back(demo: T.Trip, tmp_path: Path) -> None:
     assert list(parquet["phase"].astype(str)) == list(df["phase"].astype(str))
     summary = json.loads((tmp_path / "demo_summary.json").read_text(encoding="utf-8"))
     assert summary["running_time_s"] == pytest.approx(demo.running_time)
-    phases = pd.read_csv(tmp_path / "demo_phases.csv")
+    phases = pd.read_csv(tmp_path / "demo_driving_phases.csv")
     assert phases["time_s"].sum() == pytest.approx(demo.running_time)
 
 

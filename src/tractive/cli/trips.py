@@ -84,16 +84,23 @@ CYCLE_PHASE_COLUMNS = [
 ]
 
 
-def _cycle_phase_table(rows: list[dict[str, Any]], cycle_name: str) -> Table:
+def _cycle_phase_table(rows: list[dict[str, Any]], cycle_name: str, hybrid: bool) -> Table:
+    """The cycle's phases and their total; a hybrid's with the battery's energy per phase
+    (its WV is the phase's fuel, not charge-balanced: cycle_phases.cycle_phase_table)."""
     km = sum(float(r["distance_m"]) for r in rows) / 1000.0
     time = sum(float(r["time_s"]) for r in rows)
     total = {"phase": "total", "time_s": time, "distance_m": km * 1000.0,
              "mean_speed_kmh": km / time * 3600.0 if time > 0 else 0.0,
              "traction_energy_kwh": sum(float(r["traction_energy_kwh"]) for r in rows),
              "tank_energy_kwh": (wv := sum(float(r["tank_energy_kwh"]) for r in rows)),
-             "tank_energy_kwh_per_100km": wv / km * 100.0 if km > 0 else float("nan")}  # fmt: skip
+             "tank_energy_kwh_per_100km": wv / km * 100.0 if km > 0 else float("nan"),
+             "battery_energy_kwh": sum(float(r["battery_energy_kwh"]) for r in rows)}  # fmt: skip
     title = f"Phases of the {cycle_name} test cycle"
-    return _labelled_table(title, CYCLE_PHASE_COLUMNS, [*rows, total], no_wrap=False)
+    columns = CYCLE_PHASE_COLUMNS
+    if hybrid:
+        title += " (WV: the phase's fuel; battery: the energy it gave (+) or took (−) in the phase)"
+        columns = [*columns, ("battery_energy_kwh", "battery [kWh]")]
+    return _labelled_table(title, columns, [*rows, total], no_wrap=False)
 
 
 TRIP_COLUMNS = 30  # columns of Trip.to_pandas() (for the size estimate of a run)
@@ -133,6 +140,14 @@ def _report_trip(trip: Any, out: Path | None, as_json: bool, stem: str, allow_mi
     status = str(summary.get("status", "ok"))
     cycle_phases = data.get("cycle_phases", [])
     label = data.get("epa_label", {})
+    if out is not None and label:  # the label beside the summary it is derived from
+        import json
+
+        from tractive.io.jsonable import jsonable
+
+        path = out / f"{stem}_summary.json"
+        path.write_text(json.dumps(jsonable({**summary, "epa_label": label}), indent=2),
+                        encoding="utf-8")  # fmt: skip
     if as_json:
         emit_json({**data, "files": written})
     else:
@@ -149,7 +164,8 @@ def _report_trip(trip: Any, out: Path | None, as_json: bool, stem: str, allow_mi
         console.print(rows_table(title, rows))
         console.print(_phase_table(trip))
         if cycle_phases:
-            console.print(_cycle_phase_table(cycle_phases, str(summary["route"])))
+            hybrid = trip.vehicle.hybrid is not None
+            console.print(_cycle_phase_table(cycle_phases, str(summary["route"]), hybrid))
         if label:
             console.print(
                 rows_table(

@@ -31,6 +31,7 @@ COLUMNS = (
     "regenerated_energy_kwh",
     "tank_energy_kwh",
     "tank_energy_kwh_per_100km",
+    "battery_energy_kwh",
 )
 """Columns of :func:`cycle_phase_table`, ``<quantity>_<unit>``."""
 
@@ -39,7 +40,14 @@ def cycle_phase_table(trip: Trip) -> pd.DataFrame:
     """Per phase of the trip's cycle (rows in the cycle's order): ``start_s``, ``end_s``, the
     ``time_s`` and ``distance_m`` driven, ``mean_speed_kmh``, the traction WT, motor WM,
     auxiliary Waux and regenerated Wrec energies and the tank energy WV = WM/(ηM·ηSV) +
-    Waux/ηSV − Wrec (seed §2.4.4) in kWh, and WV per 100 km (kWh/100 km).
+    Waux/ηSV − Wrec (seed §2.4.4) in kWh, and WV per 100 km (kWh/100 km), and with a battery
+    model the energy out of its terminals in the phase, ``battery_energy_kwh`` (negative: the
+    phase charged it; NaN without a battery model). A hybrid's phases are not charge-balanced:
+    its WV is the phase's fuel, and the battery column says how much of the phase's energy the
+    battery gave or took (WLTC: the low phase takes a quarter of its energy from a charge the
+    medium phase puts back), as UN GTR No. 15 (Annex 8) records the REESS energy change per
+    phase; only the cycle's total is charge-balanced (found by an audit: the table looked like
+    per-phase consumption).
 
     Each time step belongs to the phase that holds its midpoint, so the phases add up to the
     trip's totals (the ledger and :attr:`Trip.tank_energy`; with an engine, hybrids too, the fuel
@@ -81,5 +89,6 @@ def cycle_phase_table(trip: Trip) -> pd.DataFrame:
             "regenerated_energy_kwh": sums["regen"] / J_PER_KWH,
             "tank_energy_kwh": tank / J_PER_KWH,
             "tank_energy_kwh_per_100km": per_100km,
+            "battery_energy_kwh": sums["battery"] / J_PER_KWH if trip.electric else np.nan,
         }
     )

@@ -467,7 +467,13 @@ class Trip:
         return df
 
     def write(self, directory: str, stem: str = "trip") -> list[str]:
-        """Write the time series as CSV and Parquet, and the summary as JSON; returns paths."""
+        """Write the time series as CSV and Parquet (``<stem>.csv``, ``<stem>.parquet``), the
+        summary as JSON (``<stem>_summary.json``), the driving phases accelerate ... dwell
+        (``<stem>_driving_phases.csv``, :meth:`phase_table`) and, for a test cycle with
+        phases, the test's phases (``<stem>_cycle_phases.csv``, :meth:`cycle_phase_table`);
+        returns the paths. (Before, the driving phases were ``<stem>_phases.csv``: for a cycle
+        ``cycle_phases.csv``, read as the test's phases, which no file held; found by an
+        audit.)"""
         import json
         from pathlib import Path
 
@@ -481,6 +487,9 @@ class Trip:
         df.to_parquet(paths[1], index=False)
         summary = jsonable(self.summary())  # NaN as null, as in --json (a strict JSON file)
         paths[2].write_text(json.dumps(summary, indent=2), encoding="utf-8")
-        self.phase_table().to_csv(d / f"{stem}_phases.csv", index=False)
-        paths.append(d / f"{stem}_phases.csv")
+        paths.append(d / f"{stem}_driving_phases.csv")
+        self.phase_table().to_csv(paths[-1], index=False)
+        if self.kind == "cycle" and self.cycle is not None and self.cycle.phases:
+            paths.append(d / f"{stem}_cycle_phases.csv")
+            self.cycle_phase_table().to_csv(paths[-1], index=False)
         return [str(p) for p in paths]
