@@ -50,7 +50,7 @@ def trip_report(trip: Trip) -> dict[str, Any]:
     }
     if trip.cycle is not None and trip.cycle.phases:  # else empty (a route, a cycle without)
         data["cycle_phases"] = table_records(trip.cycle_phase_table())
-    label = epa_label(summary, trip.cycle.name) if label_applies(trip) else {}
+    label = epa_label(summary, trip.cycle.name) if trip.cycle and label_applies(trip) else {}
     if label:
         data["epa_label"] = label
     terms = trip.ledger.loss_terms()
