@@ -117,3 +117,18 @@ def test_bad_variations_are_parameter_errors(variations, text):
     with pytest.raises(ParameterError, match=text) as info:
         simulate_many("electric-bus", "demo-urban", 0.5, **variations)
     assert info.value.field == next(iter(variations))
+
+
+@pytest.mark.parametrize(("vehicle", "where", "dt", "kind"), CASES)
+def test_batch_rows_have_the_wall_figures_of_the_trip_summary(vehicle, where, dt, kind):
+    """Found by an audit (the study's wall energy): a hybrid's batch rows carried a wall energy
+    (its net battery change over the charger, -0.06 kWh on demo-urban) that its trip summary
+    leaves out (no plug); they are NaN now, and a battery car's agree with its summary."""
+    summary = _trip(vehicle, where, dt, kind).summary()
+    many = simulate_many if kind == "route" else follow_cycle_many
+    row = many(vehicle, where, dt, passengers=[T.preset(vehicle).passengers]).iloc[0]
+    for key in ("wall_energy_kwh", "charger_loss_energy_kwh", "energy_wall_kwh_per_100km"):
+        if key in summary:
+            assert row[key] == pytest.approx(summary[key], rel=1e-5, abs=1e-9), key  # (cruise)
+        elif key in row:
+            assert np.isnan(row[key]) or (row[key] == 0.0 and "hybrid" not in vehicle), key
