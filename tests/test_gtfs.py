@@ -470,3 +470,194 @@ def test_calendar_rows_that_are_not_dates_are_named(tmp_path):
     for bad in ("20140603", "2014-W23-2", "2014-06-31", "monday"):
         with pytest.raises(ParameterError, match="service_date: must be a date YYYY-MM-DD"):
             service_date(bad)
+
+
+# ---- found by an audit ----------------------------------------------------------------------
+def _frequencies(feed_dir: Path, rows: list[str]) -> None:
+    (feed_dir / "frequencies.txt").write_text(
+        "trip_id,start_time,end_time,headway_secs,exact_times\n" + "\n".join(rows) + "\n"
+    )
+
+
+def test_frequencies_define_a_trip_per_departure(tmp_path):
+    """Found by an audit: frequencies.txt was ignored, a template trip counted once and no
+    line said so. Per the GTFS reference its trips leave the first stop at start_time +
+    n·headway_secs while before end_time (excluded), exact_times 0 or 1 alike. By hand:
+    06:00-09:00 every 600 s gives 18 departures (06:00 ... 08:50), 09:00-10:00 every 1200 s
+    three (09:00, 09:20, 09:40): 21 trips; each keeps the template's 900 s schedule (4 km at
+    20 km/h = 720 s, 9 dwells of 20 s), its route, service, shape and block."""
+    feed_dir = write_feed(tmp_path / "f", lines=1, trips_per_direction=1)
+    _frequencies(feed_dir, ["L1-0-T0,06:00:00,09:00:00,600,1", "L1-0-T0,9:00:00,10:00:00,1200,0"])
+    feed = load_feed(feed_dir)
+    assert feed.problems == ()
+    made = sorted((t for t in feed.trips.values() if t.trip_id.startswith("L1-0-T0@")),
+                  key=lambda t: t.departure)  # fmt: skip
+    want = [6 * 3600 + 600 * n for n in range(18)] + [9 * 3600 + 1200 * n for n in range(3)]
+    assert [t.departure for t in made] == want
+    assert made[1].trip_id == "L1-0-T0@06:10:00" and made[-1].trip_id == "L1-0-T0@09:40:00"
+    assert "L1-0-T0" not in feed.trips and len(feed.trips) == 21 + 1  # and the return trip
+    t = made[1]
+    assert t.scheduled_running_time == 900.0
+    assert t.stop_arrivals[1] == 6 * 3600 + 600 + 72  # 400 m at 20 km/h after 06:10:00
+    assert t.route.name == t.trip_id and t.route.length == pytest.approx(4000, abs=0.1)
+    assert (t.route_id, t.service_id, t.shape_id, t.block_id) == ("L1", "WD", "L1-0", "L1-B0")
+    assert len(feed.blocks["L1-B0"]) == 22
+
+
+def test_frequency_rows_that_cannot_be_used_are_named(tmp_path):
+    """Found by an audit (with the expansion): each unusable row of frequencies.txt is a line
+    and a template without a usable row is skipped. By hand: L1-0-T0 keeps 06:00-07:00 every
+    900 s (4 trips; its overlapping second row and the exact_times 2 are named), the other
+    three templates have no usable row, NOPE is no trip of the feed."""
+    feed_dir = write_feed(tmp_path / "f", lines=1, trips_per_direction=2)
+    _frequencies(feed_dir, [
+        "L1-0-T0,06:00:00,07:00:00,900,2", "L1-0-T0,06:30:00,08:00:00,900,1",
+        "L1-0-T1,06:00:00,07:00:00,0,1", "L1-1-T0,07:00:00,06:00:00,600,1",
+        "L1-1-T1,6:7x:00,07:00:00,600,1", "NOPE,06:00:00,07:00:00,600,1",
+    ])  # fmt: skip
+    feed = load_feed(feed_dir)
+    assert sorted(feed.trips) == [f"L1-0-T0@06:{m:02d}:00" for m in (0, 15, 30, 45)]
+    assert set(feed.problems) == {
+        "frequencies.txt: 1 rows of trips not in trips.txt are ignored (NOPE)",
+        "frequencies.txt: start_time/end_time not H:MM:SS, row ignored: 1 trip (L1-1-T1)",
+        "frequencies.txt: headway_secs not a positive integer of seconds, row ignored: 1 trip "
+        "(L1-0-T1)",
+        "frequencies.txt: start_time not before end_time, row ignored: 1 trip (L1-1-T0)",
+        "frequencies.txt: exact_times not 0 or 1, read as 0 (the same departures here): 1 trip "
+        "(L1-0-T0)",
+        "frequencies.txt: a period overlaps an earlier one of the same trip, row ignored: 1 trip "
+        "(L1-0-T0)",
+        "frequencies.txt: no usable row for a template trip, trip skipped: 3 trips (L1-0-T1, "
+        "L1-1-T0, L1-1-T1)",
+    }
+    (feed_dir / "frequencies.txt").write_text(
+        "trip_id,start_time,end_time\nL1-0-T0,6:00:00,7:00:00\n"
+    )
+    feed = load_feed(feed_dir)
+    assert feed.problems == ("frequencies.txt: column headway_secs missing; the table is ignored "
+                             "(its trips count once, at their stop_times)",)  # fmt: skip
+    assert len(feed.trips) == 4
+
+
+def test_speed_limits_merge_into_the_defaults_and_extended_types_match(tmp_path):
+    """Found by an audit: speed_limits replaced the defaults ({0: 40 km/h} left buses without
+    their 50 km/h), an extended key never matched ({700: 60 km/h} gave a route_type 700 bus
+    route 540 km/h, the kernel's maximum), {99: 10} was accepted, and {"bus": 10} or
+    {3: "50 km/h"} raised a bare ValueError / TypeError. Now merged, an exact extended key wins
+    over its basic type (700 -> 3 by its hundreds), unknown keys are refused, quantities read."""
+    assert ImportOptions(speed_limits={0: 40 / 3.6}).limit_for(3) == pytest.approx(50 / 3.6)
+    assert ImportOptions(speed_limits={700: 60 / 3.6}).limit_for(700) == pytest.approx(60 / 3.6)
+    assert ImportOptions(speed_limits={3: 40 / 3.6}).limit_for(704) == pytest.approx(40 / 3.6)
+    both = ImportOptions(speed_limits={3: 40 / 3.6, 700: 60 / 3.6})
+    assert (both.limit_for(700), both.limit_for(3)) == (pytest.approx(60 / 3.6),
+                                                        pytest.approx(40 / 3.6))  # fmt: skip
+    assert ImportOptions(speed_limits={3: "60 km/h"}).limit_for(3) == pytest.approx(60 / 3.6)
+    assert ImportOptions(speed_limits={3: None}).limit_for(3) is None
+    for bad, field in (({99: 10.0}, r"speed_limits\[99\]"),
+                       ({"bus": 10.0}, r"speed_limits\['bus'\]"),
+                       ({3: "fast"}, r"speed_limits\[3\]"), ({3: "50 kg"}, r"speed_limits\[3\]"),
+                       ({3: 200.0}, r"speed_limits\[3\]")):  # fmt: skip
+        with pytest.raises(ParameterError, match=rf"^{field}: "):
+            ImportOptions(speed_limits=bad)
+    feed_dir = write_feed(tmp_path / "f", lines=1, trips_per_direction=1)
+    _edit(feed_dir, "routes", lambda df: df.assign(route_type="700"))
+    feed = load_feed(feed_dir, ImportOptions(speed_limits={700: 60 / 3.6}))
+    limits = [float(t.route.speed_limits[0]) for t in feed.trips.values()]
+    assert limits == [pytest.approx(60 / 3.6)] * 2
+
+
+def test_service_ids_are_checked_against_the_feed(tmp_path):
+    """Found by an audit: service_ids="WD" was a TypeError from pandas, a misspelt id dropped
+    its trips without a word, and a filter that left no trip on a date said "no trip runs on
+    ... by the calendar" although the feed's WD trips run that day."""
+    with pytest.raises(ParameterError, match=r"^service_ids: must be a list"):
+        ImportOptions(service_ids="WD")
+    with pytest.raises(ParameterError, match=r"^service_ids\[1\]: "):
+        ImportOptions(service_ids=["WD", 3])
+    feed_dir = write_feed(tmp_path / "f", lines=1, trips_per_direction=1)
+    with pytest.raises(
+        ParameterError, match=r"^service_ids: WDD not a service .*did you mean 'WD'"
+    ):
+        load_feed(feed_dir, ImportOptions(service_ids=["WD", "WDD"]))
+    cal = pd.read_csv(feed_dir / "calendar.txt", dtype=str)
+    weekdays = ("monday", "tuesday", "wednesday", "thursday", "friday", "sunday")
+    sat = cal.assign(service_id="SA", **dict.fromkeys(weekdays, "0"))  # Saturdays only
+    pd.concat([cal, sat]).to_csv(feed_dir / "calendar.txt", index=False)
+    _edit(feed_dir, "trips", lambda df: df.assign(
+        service_id=np.where(df.trip_id == "L1-1-T0", "SA", df.service_id)))  # fmt: skip
+    monday = load_feed(feed_dir, ImportOptions(service_ids=["SA"], service_date="2025-03-03"))
+    assert monday.problems == ("the service_ids filter (SA) leaves no trip on 2025-03-03 Monday "
+                               "(services that day: WD)",)  # fmt: skip
+    saturday = load_feed(feed_dir, ImportOptions(service_ids=("SA",), service_date="2025-03-08"))
+    assert list(saturday.trips) == ["L1-1-T0"] and saturday.problems == ()
+    late = load_feed(feed_dir, ImportOptions(service_date="2026-01-05"))
+    assert late.problems == ("no trip runs on 2026-01-05 Monday by the calendar (services that "
+                             "day: none)",)  # fmt: skip
+
+
+def test_elevation_profiles_that_miss_a_shape_are_named(tmp_path, generated):
+    """Found by an audit: a CSV profile of shape "l1-0" (the feed has "L1-0") was unused and the
+    route flat without a word; a profile of 0-500 m on a 4 km shape held the height of 500 m
+    to the end (np.interp clamps), also silently; shapes without a profile beside others that
+    have one were flat without a line. By hand: 400 m at 0, 410 m at 500 m: +10 m at the
+    trip's end (the first stop is at the shape's start)."""
+    prof = tmp_path / "elev.csv"
+    prof.write_text("shape_id,distance_m,elevation_m\nL1-0,0,400\nL1-0,500,410\n"
+                    "l1-1,0,400\nl1-1,4000,400\n")  # fmt: skip
+    feed = load_feed(generated, ImportOptions.with_elevation(prof))
+    trip = feed.trips["L1-0-T0"]
+    assert trip.route.elevation_at(trip.route.length) - trip.route.elevation_at(0.0) == (
+        pytest.approx(10.0, abs=1e-9)
+    )
+    assert feed.problems[0] == ("elevation CSV: shape_id not in shapes.txt, profile unused: l1-1 "
+                                "(did you mean 'L1-1'?)")  # fmt: skip
+    assert "elevation CSV: the profile of shape L1-0 covers 0-500 m along it, less than the " \
+        "trip; the heights beyond are held constant: 4 trips (L1-0-T0, L1-0-T1, L1-0-T2 and " \
+        "1 more)" in feed.problems  # fmt: skip
+    assert any(p.startswith("elevation CSV: no profile for the trip's shape_id, flat: 12 trips")
+               for p in feed.problems)  # fmt: skip
+    prof.write_text("shape_id,distance_m,elevation_m\nL1-0,0,400\nL1-0,3995,440\n")
+    near = load_feed(generated, ImportOptions.with_elevation(prof))  # 5 m short: within 10 m
+    assert not any("covers" in p for p in near.problems)
+
+
+def test_a_zip_with_the_feed_twice_reads_the_root(tmp_path):
+    """Found by an audit: a zip holding the feed at its root and an old copy in a subfolder
+    read the first file of each name in zip order (the old copy's, here 4 trips of 1 line
+    instead of the root's 8 of 2), without a line. The root is read and the folder named."""
+    import zipfile
+
+    old = write_feed(tmp_path / "old", lines=1, trips_per_direction=2)
+    new = write_feed(tmp_path / "new", lines=2, trips_per_direction=2)
+    archive = tmp_path / "feed.zip"
+    with zipfile.ZipFile(archive, "w") as z:
+        for p in sorted(old.glob("*.txt")):
+            z.write(p, f"old/{p.name}")
+        for p in sorted(new.glob("*.txt")):
+            z.write(p, p.name)
+    feed = load_feed(archive)
+    assert len(feed.trips) == 8 and feed.problems == (
+        "feed.zip: the tables in folder old/ are ignored (another copy of the feed?); the zip's "
+        "root is read",
+    )
+    only_sub = tmp_path / "sub.zip"
+    with zipfile.ZipFile(only_sub, "w") as z:
+        for p in sorted(old.glob("*.txt")):
+            z.write(p, f"gtfs/{p.name}")
+    assert len(load_feed(only_sub).trips) == 4 and load_feed(only_sub).problems == ()
+
+
+def test_a_shape_dist_traveled_problem_names_only_its_trips(tmp_path):
+    """Found by an audit: the shape_dist_traveled problem of a stop pattern (here L1-0-T0's
+    distances in km beside a shape in m) was named again for a later trip of that pattern
+    without shape_dist_traveled (L1-0-T1), which reused the cached positions."""
+    feed_dir = write_feed(tmp_path / "f", lines=1, trips_per_direction=2, shape_unit="m")
+    st = pd.read_csv(feed_dir / "stop_times.txt", dtype=str)
+    t0, t1 = st.trip_id == "L1-0-T0", st.trip_id == "L1-0-T1"
+    st.loc[t0, "shape_dist_traveled"] = (pd.to_numeric(st.shape_dist_traveled[t0]) / 1e3).map(repr)
+    st.loc[t1, "shape_dist_traveled"] = ""
+    st.to_csv(feed_dir / "stop_times.txt", index=False)
+    feed = load_feed(feed_dir)
+    line = next(p for p in feed.problems if "shape_dist_traveled outside" in p)
+    assert line.endswith(": 1 trip (L1-0-T0)")
+    assert feed.trips["L1-0-T1"].positions_from == "projection"

@@ -227,7 +227,7 @@ def test_study_values_that_crashed_or_doubled_are_refused(extra, field, text):
 @pytest.mark.parametrize(
     ("feed", "text"),
     [({"route_ids": ["L1", "NOPE"]}, "feed.route_ids: NOPE not among the routes"),
-     ({"service_ids": ["NOPE"]}, "service_ids NOPE match no trip")],
+     ({"service_ids": ["NOPE"]}, "feed.service_ids: NOPE not a service of")],
 )  # fmt: skip
 def test_feed_filters_that_match_nothing_say_so(tmp_path, feed, text):
     """Found by the fuzz: route_ids with a misspelt id dropped it without a word, and a filter

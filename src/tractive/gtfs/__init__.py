@@ -6,8 +6,8 @@ type, elevation profiles - with the scheduled running times and the blocks. See 
 
 Modules: ``tables`` (reading the feed, GTFS times), ``geometry`` (shapes in metres, stops
 placed along them), ``options`` (:class:`ImportOptions`: limits by route type, elevation),
-``dem`` (heights along the shapes from a DEM raster, with rasterio), ``feed``
-(:func:`load_feed`, :class:`Feed`, :class:`GtfsTrip`).
+``dem`` (heights along the shapes from a DEM raster, with rasterio), ``frequencies`` (the
+trips of ``frequencies.txt``), ``feed`` (:func:`load_feed`, :class:`Feed`, :class:`GtfsTrip`).
 """
 
 from __future__ import annotations

@@ -7,7 +7,8 @@ shape geometry, else - no shape - straight lines between the stops), dwell times
 ``stop_times`` (departure − arrival), a speed limit by route type and, when given, the
 elevation profile of the shape (from a CSV, or sampled from a DEM raster). The scheduled
 running time is the arrival at the last stop minus the departure from the first.
-``block_id`` groups trips into vehicle schedules.
+``block_id`` groups trips into vehicle schedules. A template trip of ``frequencies.txt`` becomes
+one trip per departure (:mod:`tractive.gtfs.frequencies`).
 
 A feed with problems gives one line per problem (:attr:`Feed.problems`) and the trips that can
 still be used; times past 24:00 are valid GTFS (service after midnight) and are kept.
@@ -16,7 +17,7 @@ still be used; times past 24:00 are valid GTFS (service after midnight) and are 
 from __future__ import annotations
 
 from collections import defaultdict
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -25,7 +26,8 @@ import pandas as pd
 
 from tractive.drive.route import Route
 from tractive.drive.route_csv import MAX_SPEED
-from tractive.errors import ParameterError
+from tractive.errors import ParameterError, did_you_mean
+from tractive.gtfs.frequencies import departures, expanded_id
 from tractive.gtfs.geometry import (
     DISTANCE_UNITS,
     FAR_FROM_SHAPE,
@@ -37,6 +39,14 @@ from tractive.gtfs.options import ImportOptions
 from tractive.gtfs.rows import Problems, stop_times, trip_table
 from tractive.gtfs.tables import FeedTables, listed
 
+COVER_TOLERANCE = 10.0
+"""m: an elevation profile that leaves more than this of a trip uncovered (the heights held at
+its ends) is a problem line; a profile measured along the road may end a few metres before the
+shape drawn beside it."""
+_SDT_PROBLEM = (
+    "stop_times.txt: shape_dist_traveled outside the shape's range or spanning under "
+    "1 % of it (another unit than shapes.txt?), stops projected on the shape"
+)
 POSITION_SOURCES = ("shape_dist_traveled", "projection", "straight")
 """How a trip's stop positions were found (the ``positions_from`` of :class:`GtfsTrip`)."""
 
@@ -119,23 +129,54 @@ _TABLE_COLUMNS = [
 def load_feed(source: str | Path, options: ImportOptions | None = None) -> Feed:
     """Read a GTFS feed (zip file or folder) into :class:`GtfsTrip` routes (module docstring).
 
-    Raises :class:`ParameterError` only when ``source`` is not a feed at all; every problem of
-    the feed's content is a line of :attr:`Feed.problems` and the trips it concerns are left
-    out (or, without shapes, measured as straight lines, which the line says).
+    Raises :class:`ParameterError` only when ``source`` is not a feed at all or an option asks
+    for what the feed lacks (a ``service_ids`` entry it does not have, a ``service_date``
+    without calendar tables); every problem of the feed's content is a line of
+    :attr:`Feed.problems` and the trips it concerns are left out (or, without shapes, measured
+    as straight lines, which the line says). The trips of ``frequencies.txt`` are one trip per
+    departure, ``<trip_id>@<HH:MM:SS>`` (:mod:`tractive.gtfs.frequencies`).
     """
     opts = options or ImportOptions()
     tables = FeedTables(source)
     probs = Problems(tables.problems)
     trips = trip_table(tables, opts, probs)
     st = stop_times(tables, trips, probs)
+    at_frequency = departures(tables, trips, probs)
     built: dict[str, GtfsTrip] = {}
+    taken = set(trips.index)  # the ids of trips.txt (an expanded trip may not take one)
     if st is not None:
         ctx = _Context(tables, opts, probs)
         for trip_id, rows in st.groupby("trip_id", sort=False):
             trip = ctx.build(trips.loc[str(trip_id)], rows)
-            if trip is not None:
+            if trip is None:
+                continue
+            if trip.trip_id not in at_frequency:
                 built[trip.trip_id] = trip
+                continue
+            for t in _expand(trip, at_frequency[trip.trip_id], taken, probs):
+                built[t.trip_id] = t
     return Feed(str(source), built, probs.done(), _blocks(built))
+
+
+def _expand(template: GtfsTrip, starts: np.ndarray, taken: set[str],
+            probs: Problems) -> list[GtfsTrip]:  # fmt: skip
+    """The trips of a frequencies.txt template: one per departure ``starts`` (s of the service
+    day), the template's schedule shifted to leave its first stop then, named
+    :func:`~tractive.gtfs.frequencies.expanded_id` (an id that trips.txt already has: skipped
+    with a line)."""
+    out = []
+    for start in starts:
+        tid = expanded_id(template.trip_id, float(start))
+        if tid in taken:
+            probs.add("frequencies.txt: a trip it defines has the id of a trip of trips.txt, "
+                      "skipped", tid)  # fmt: skip
+            continue
+        shift = float(start) - template.departure
+        route = replace(template.route, name=tid, where=f"trip {tid}")
+        out.append(replace(template, trip_id=tid, route=route,
+                           stop_arrivals=template.stop_arrivals + shift,
+                           stop_departures=template.stop_departures + shift))  # fmt: skip
+    return out
 
 
 def _blocks(trips: dict[str, GtfsTrip]) -> dict[str, tuple[str, ...]]:
@@ -195,6 +236,15 @@ class _Context:
                 "shapes.txt missing: stop positions are straight lines between the stops "
                 "(shorter than the road)"
             )
+        unknown = [sid for sid in opts.elevation if sid not in self.shape_rows]
+        if unknown and self.has_shapes:  # a typo ("sh1" for "SH1") would leave its shape flat
+            same = [k for k in self.shape_rows if k.casefold() == unknown[0].casefold()]
+            hint = (
+                f"did you mean {same[0]!r}?" if same else did_you_mean(unknown[0], self.shape_rows)
+            )
+            hint = f" ({hint})" if hint.startswith("did you mean") else ""
+            probs.lines.append(f"elevation CSV: shape_id not in shapes.txt, profile unused: "
+                               f"{listed(unknown)}{hint}")  # fmt: skip
 
     def shape(self, shape_id: str) -> Shape | None:
         """The shape in metres, None when the feed lacks it or its points are unusable."""
@@ -232,9 +282,7 @@ class _Context:
             if unit is not None and _within_shape(sdt, g):
                 return (sdt - g[0]) * DISTANCE_UNITS[unit], "shape_dist_traveled"
             if unit is not None:
-                self.probs.add("stop_times.txt: shape_dist_traveled outside the shape's range or "
-                               "spanning under 1 % of it (another unit than shapes.txt?), "
-                               "stops projected on the shape", trip_id)  # fmt: skip
+                self.probs.add(_SDT_PROBLEM, trip_id)
         if self.stops is None:
             self.probs.add("stops.txt unusable: stop positions unknown, trip skipped", trip_id)
             return None
@@ -260,8 +308,10 @@ class _Context:
                                "(positions may be wrong)", trip_id)  # fmt: skip
             out = (pos, "projection")
         self.placed[key] = out
-        self.placed_problems[key] = [
-            k for k, v in self.probs.by_kind.items() if len(v) > before.get(k, 0)
+        self.placed_problems[key] = [  # the trip's own shape_dist_traveled: its own problem
+            k
+            for k, v in self.probs.by_kind.items()
+            if len(v) > before.get(k, 0) and k != _SDT_PROBLEM
         ]
         return out
 
@@ -319,12 +369,20 @@ class _Context:
             ],
             "limits": [{"from": 0.0, "speed": MAX_SPEED if limit is None else limit}],
         }
-        profile = self.opts.elevation.get(str(trip["shape_id"]))
+        sid, tid = str(trip["shape_id"]), str(trip["trip_id"])
+        profile = self.opts.elevation.get(sid)
         if profile is None and self.opts.dem is not None:
-            profile = self.dem_profile(str(trip["shape_id"]), str(trip["trip_id"]))
+            profile = self.dem_profile(sid, tid)
+        elif profile is None and self.opts.elevation:
+            self.probs.add("elevation CSV: no profile for the trip's shape_id, flat", tid)
         if profile is not None:
             data["elevation"] = _elevation(profile, float(pos[0]), float(pos[-1]))
-        return Route.from_dict(data, where=f"trip {trip['trip_id']}")
+            d = profile[0]
+            if _uncovered(d, float(pos[0]), float(pos[-1])) > COVER_TOLERANCE:
+                self.probs.add(f"elevation CSV: the profile of shape {sid} covers "
+                               f"{d[0]:g}-{d[-1]:g} m along it, less than the trip; the heights "
+                               "beyond are held constant", tid)  # fmt: skip
+        return Route.from_dict(data, where=f"trip {tid}")
 
 
 def _dem_profile_of(ctx: _Context, shape_id: str) -> tuple[np.ndarray, np.ndarray] | str:
@@ -336,6 +394,12 @@ def _dem_profile_of(ctx: _Context, shape_id: str) -> tuple[np.ndarray, np.ndarra
     if not np.all(np.isfinite(h)):
         return f"shape leaves the DEM {ctx.opts.dem.path} or meets nodata, no elevation"
     return d, h
+
+
+def _uncovered(d: np.ndarray, s0: float, s1: float) -> float:
+    """m of the stretch ``s0``-``s1`` along a shape (a trip) beyond the profile's distances
+    ``d`` (m), where the heights are held at the profile's first or last."""
+    return max(0.0, min(float(d[0]), s1) - s0) + max(0.0, s1 - max(float(d[-1]), s0))
 
 
 def _within_shape(sdt: np.ndarray, shape_sdt: np.ndarray) -> bool:

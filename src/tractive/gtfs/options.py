@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import datetime as dt
 import math
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
+from numbers import Integral
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
@@ -16,6 +18,7 @@ import pandas as pd
 from tractive.errors import ParameterError
 from tractive.gtfs.dem import DEM_SPACING, Dem, read_dem
 from tractive.io.files import read_text
+from tractive.units import parse_quantity
 
 URBAN_LIMIT = 50.0 / 3.6
 """m/s: the general urban speed limit of 50 km/h (Australian Road Rules r. 25, German StVO
@@ -50,8 +53,11 @@ def basic_route_type(route_type: int) -> int:
 class ImportOptions:
     """How trips become routes.
 
-    ``speed_limits``: m/s by (basic) route type, None for no limit (defaults
-    :data:`ROUTE_TYPE_LIMITS`); ``elevation``: a CSV of ``shape_id, distance_m, elevation_m``
+    ``speed_limits``: speed limit (m/s, or a quantity text such as ``"60 km/h"``; None for no
+    limit) by GTFS ``route_type``, merged into the defaults :data:`ROUTE_TYPE_LIMITS` (a key
+    given replaces that type's default, the others stay); a key is a basic type (0-7, 11, 12)
+    or an extended one (100-1799), and an extended key wins over its basic type
+    (:meth:`limit_for`); ``elevation``: a CSV of ``shape_id, distance_m, elevation_m``
     (distance along the shape, m; elevation, m) giving the height profile of the shapes it
     lists (:func:`read_elevation`); ``dem``: a DEM raster (:func:`~tractive.gtfs.dem.read_dem`)
     sampled every ``dem_spacing`` m along the shapes without a CSV profile; ``service_ids``:
@@ -74,11 +80,8 @@ class ImportOptions:
     dem_spacing: float = DEM_SPACING
 
     def __post_init__(self) -> None:
-        limits = {int(k): v for k, v in dict(self.speed_limits).items()}
-        for k, v in limits.items():
-            if v is not None and not (np.isfinite(v) and 0 < v <= 150.0):
-                raise ParameterError(f"speed_limits[{k}]", f"must be in (0, 150] m/s (got {v})")
-        object.__setattr__(self, "speed_limits", MappingProxyType(limits))
+        object.__setattr__(self, "speed_limits", _speed_limits(self.speed_limits))
+        object.__setattr__(self, "service_ids", _service_ids(self.service_ids))
         if self.service_date is not None:
             from tractive.gtfs.calendar import service_date
 
@@ -89,7 +92,10 @@ class ImportOptions:
             raise ParameterError("dem_spacing", f"must be in [1, 1000] m (got {self.dem_spacing})")
 
     def limit_for(self, route_type: int) -> float | None:
-        """The speed limit (m/s) of a route type, None for none."""
+        """The speed limit (m/s) of a route type, None for none: the limit of the type itself
+        (an extended type given in ``speed_limits``), else of its basic type."""
+        if route_type in self.speed_limits:
+            return self.speed_limits[route_type]
         return self.speed_limits.get(basic_route_type(route_type))
 
     @classmethod
@@ -101,6 +107,53 @@ class ImportOptions:
     def with_dem(cls, path: str | Path, **kwargs: Any) -> ImportOptions:
         """Options with the heights of a DEM raster (:func:`~tractive.gtfs.dem.read_dem`)."""
         return cls(dem=read_dem(path), **kwargs)
+
+
+def _route_type_key(key: object) -> int:
+    """A key of ``speed_limits``: a GTFS route_type as an integer (or its digits as text)."""
+    value = key.strip() if isinstance(key, str) else key
+    if isinstance(value, str) and value.isdigit():
+        value = int(value)
+    if isinstance(value, bool) or not isinstance(value, Integral) or not is_route_type(int(value)):
+        raise ParameterError(
+            f"speed_limits[{key!r}]",
+            "the key must be a GTFS route_type: 0-7, 11, 12 or an extended type 100-1799 "
+            "(3 is bus, 0 tram, 700 bus service, 900 tram service)",
+        )
+    return int(value)
+
+
+def _speed_limits(given: object) -> MappingProxyType[int, float | None]:
+    """:data:`ROUTE_TYPE_LIMITS` with the limits ``given`` (m/s, a quantity text, or None)
+    merged in, each key a route type and each limit in (0, 150] m/s."""
+    if not isinstance(given, Mapping):
+        raise ParameterError("speed_limits", f"must be a mapping route_type -> m/s (got {given!r})")
+    limits = dict(ROUTE_TYPE_LIMITS)
+    for key, value in given.items():
+        k = _route_type_key(key)
+        name = f"speed_limits[{k}]"
+        if value is None:
+            limits[k] = None
+            continue
+        v = parse_quantity(value, "m/s", name, allow_inf=False)
+        if not 0.0 < v <= 150.0:
+            raise ParameterError(name, f"must be in (0, 150] m/s (got {v:g} m/s)")
+        limits[k] = v
+    return MappingProxyType(limits)
+
+
+def _service_ids(given: object) -> tuple[str, ...]:
+    """``service_ids`` as a tuple of texts (one text alone is refused: ``"WK"`` is not a list
+    of the services W and K, nor silently the service WK)."""
+    if isinstance(given, str) or not isinstance(given, Iterable):
+        raise ParameterError(
+            "service_ids", f"must be a list of service_id texts, e.g. ['WK'] (got {given!r})"
+        )
+    ids = tuple(given)
+    for i, sid in enumerate(ids):
+        if not isinstance(sid, str) or not sid.strip():
+            raise ParameterError(f"service_ids[{i}]", f"must be a service_id text (got {sid!r})")
+    return tuple(sid.strip() for sid in ids)
 
 
 def read_elevation(path: str | Path) -> MappingProxyType[str, tuple[np.ndarray, np.ndarray]]:

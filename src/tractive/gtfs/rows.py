@@ -10,6 +10,7 @@ from collections import defaultdict
 import numpy as np
 import pandas as pd
 
+from tractive.errors import ParameterError, did_you_mean
 from tractive.gtfs.calendar import services_on
 from tractive.gtfs.options import ImportOptions, is_route_type
 from tractive.gtfs.tables import FeedTables, listed, parse_times
@@ -49,15 +50,23 @@ def trip_table(tables: FeedTables, opts: ImportOptions, probs: Problems) -> pd.D
             f"trips.txt: trip_id repeated, the first row is used: {listed(trips.trip_id[dup])}"
         )
         trips = trips[~dup]
+    every = trips
     if opts.service_ids:
+        check_service_ids(tables, opts.service_ids)
         trips = trips[trips["service_id"].isin(opts.service_ids)]
+        if trips.empty:
+            probs.lines.append(f"trips.txt: no trip of service_ids {', '.join(opts.service_ids)}")
     if opts.service_date is not None:
         running, lines = services_on(tables, opts.service_date)
         probs.lines.extend(lines)
-        if not trips["service_id"].isin(running).any():
-            that_day = listed(sorted(running)) or "none"
-            probs.lines.append(f"no trip runs on {opts.service_date:%Y-%m-%d %A} by the "
-                               f"calendar (services that day: {that_day})")  # fmt: skip
+        day = f"{opts.service_date:%Y-%m-%d %A}"
+        that_day = listed(sorted(running)) or "none"
+        if not every["service_id"].isin(running).any():
+            probs.lines.append(f"no trip runs on {day} by the calendar (services that day: "
+                               f"{that_day})")  # fmt: skip
+        elif not trips.empty and not trips["service_id"].isin(running).any():
+            probs.lines.append(f"the service_ids filter ({', '.join(opts.service_ids)}) leaves no "
+                               f"trip on {day} (services that day: {that_day})")  # fmt: skip
         trips = trips[trips["service_id"].isin(running)]
     routes = tables.get("routes")
     if routes is None:
@@ -81,6 +90,24 @@ def trip_table(tables: FeedTables, opts: ImportOptions, probs: Problems) -> pd.D
                       "extended type 100-1799), trip skipped", tid)  # fmt: skip
         trips = trips[valid].assign(route_type=rt[valid].astype(int))
     return trips.set_index("trip_id", drop=False)
+
+
+def check_service_ids(tables: FeedTables, service_ids: tuple[str, ...]) -> None:
+    """ParameterError ``service_ids`` naming the ids that the feed has in none of calendar.txt,
+    calendar_dates.txt and trips.txt (a misspelt id would drop its trips without a word), with
+    the closest id it has."""
+    known: set[str] = set()
+    for name in ("calendar", "calendar_dates", "trips"):
+        table = tables.get(name)
+        if table is not None and "service_id" in table:
+            known |= set(table["service_id"].astype(str))
+    missing = [s for s in service_ids if s not in known]
+    if missing:
+        raise ParameterError(
+            "service_ids",
+            f"{', '.join(missing)} not a service of {tables.source.name} (in none of "
+            f"calendar.txt, calendar_dates.txt, trips.txt; {did_you_mean(missing[0], known)})",
+        )
 
 
 def stop_times(tables: FeedTables, trips: pd.DataFrame, probs: Problems) -> pd.DataFrame | None:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import io
 import re
 import zipfile
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 
 import numpy as np
 import pandas as pd
@@ -27,7 +27,8 @@ REQUIRED: dict[str, tuple[str, ...]] = {
     "shapes": ("shape_id", "shape_pt_lat", "shape_pt_lon", "shape_pt_sequence"),
 }
 """The tables the import reads and their required columns (GTFS Schedule reference)."""
-OPTIONAL = ("calendar", "calendar_dates", "agency")
+OPTIONAL = ("calendar", "calendar_dates", "agency", "frequencies")
+"""The tables read when the feed has them (their columns are checked where they are used)."""
 
 _TIME = re.compile(r"^\s*(\d{1,3}):([0-5]\d):([0-5]\d)\s*$")
 
@@ -50,6 +51,13 @@ def parse_times(values: pd.Series) -> tuple[np.ndarray, np.ndarray]:
     return sec, ~ok & ~empty
 
 
+def format_time(seconds: float) -> str:
+    """A time of the service day (s) as GTFS writes it, ``HH:MM:SS`` (hours past 23 kept:
+    ``25:10:00``); the inverse of :func:`parse_times` for whole seconds."""
+    s = int(round(seconds))
+    return f"{s // 3600:02d}:{s % 3600 // 60:02d}:{s % 60:02d}"
+
+
 class FeedTables:
     """The tables of one feed as text DataFrames, and the problems found reading them."""
 
@@ -57,7 +65,7 @@ class FeedTables:
         self.source = Path(source)
         self.problems: list[str] = []
         self.tables: dict[str, pd.DataFrame] = {}
-        raw = _read_raw(self.source)
+        raw = _read_raw(self.source, self.problems)
         for name in (*REQUIRED, *OPTIONAL):
             if name not in raw:
                 if name in REQUIRED:
@@ -86,22 +94,51 @@ class FeedTables:
         return self.tables.get(name)
 
 
-def _read_raw(source: Path) -> dict[str, bytes]:
-    """The ``*.txt`` files of a feed, by table name (a zip may hold them in one folder)."""
+def _read_raw(source: Path, problems: list[str]) -> dict[str, bytes]:
+    """The ``*.txt`` files of a feed, by table name. A zip may hold them in a folder; when
+    several folders hold tables (a feed at the root and an old copy in a subfolder), the one
+    with the most required tables is read, the shallowest of those (the root first), and each
+    folder left out is a line of ``problems``."""
     if not source.exists():
         raise ParameterError("feed", f"no such file or folder: {source}")
     if source.is_dir():
         return {p.stem: p.read_bytes() for p in source.glob("*.txt")}
     try:
         with zipfile.ZipFile(source) as z:
-            out: dict[str, bytes] = {}
+            folders: dict[PurePosixPath, list[zipfile.ZipInfo]] = {}
             for info in z.infolist():
-                name = info.filename
-                if name.endswith(".txt") and "__MACOSX" not in name:
-                    out.setdefault(Path(name).stem, z.read(info))
+                path = PurePosixPath(info.filename)
+                if path.suffix == ".txt" and "__MACOSX" not in path.parts:
+                    folders.setdefault(path.parent, []).append(info)
+            chosen = _feed_folder(folders)
+            for other in folders:
+                if other != chosen and _tables_in(folders[other]):
+                    where = "the zip's root" if chosen == PurePosixPath(".") else f"{chosen}/"
+                    problems.append(f"{source.name}: the tables in folder {other}/ are ignored "
+                                    f"(another copy of the feed?); {where} is read")  # fmt: skip
+            out: dict[str, bytes] = {}
+            for info in folders.get(chosen, []) if chosen is not None else []:
+                out.setdefault(PurePosixPath(info.filename).stem, z.read(info))
             return out
     except zipfile.BadZipFile:
         raise ParameterError("feed", f"{source} is neither a folder nor a zip file") from None
+
+
+def _tables_in(infos: list[zipfile.ZipInfo]) -> set[str]:
+    """The table names (``trips``, ``calendar``, ...) among files of a zip."""
+    names = {PurePosixPath(i.filename).stem for i in infos}
+    return names & {*REQUIRED, *OPTIONAL}
+
+
+def _feed_folder(folders: dict[PurePosixPath, list[zipfile.ZipInfo]]) -> PurePosixPath | None:
+    """The folder of a zip that holds the feed: the most required tables, then the shallowest
+    (the root before a subfolder), then the first in the zip; None for a zip without tables."""
+    ranked = [
+        (-len(_tables_in(infos) & set(REQUIRED)), len(folder.parts), k, folder)
+        for k, (folder, infos) in enumerate(folders.items())
+        if _tables_in(infos)
+    ]
+    return min(ranked)[3] if ranked else None
 
 
 def listed(ids: pd.Series | list[str], limit: int = 3) -> str:

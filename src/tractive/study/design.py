@@ -188,7 +188,12 @@ def load_study(spec: StudyFile, folder: Path) -> Study:
         elev = {} if f.elevation is None else {"elevation": _read_elev(folder / f.elevation)}
         elev |= {} if f.dem is None else {"dem": read_dem(folder / f.dem)}
         opts = ImportOptions(service_ids=tuple(f.service_ids), service_date=f.service_date, **elev)
-        feed = load_feed(folder / f.path, opts)
+        try:
+            feed = load_feed(folder / f.path, opts)
+        except ParameterError as exc:  # the study file's key
+            if exc.field in ("service_ids", "service_date"):
+                raise ParameterError(f"feed.{exc.field}", exc.message, exc.where) from None
+            raise
         problems = feed.problems
         usable = {t.route_id for t in feed.trips.values()}
         missing = [r for r in f.route_ids if r not in usable]
