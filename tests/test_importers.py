@@ -818,3 +818,165 @@ def test_cli_import_json_names_the_unit_of_every_part():
     vehicle = json.loads(res.stdout)["vehicle"]
     assert "capacity_j" in vehicle["battery"] and "resistance_ohm" in vehicle["battery"]
     assert "regen_power_w" in vehicle["electric_drive"]
+
+
+# ---- audit of the importers' silent defaults ------------------------------------------------
+FUSION_MASS = 1644.2724500334996  # kg, the Fusion's mass_kilograms
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "radius"),
+    [
+        ("num_wheels: 4", "num_wheels: 4.0", 0.326),
+        ("wheel_radius_meters: 0.326", "wheel_radius_inches: 12.83", 12.83 * 0.0254),
+    ],
+)
+def test_fastsim_wheel_inertia_of_a_float_count_or_inches_is_kept(old, new, radius):
+    """Found by an audit: ``num_wheels: 4.0`` (not an int) or ``wheel_radius_inches`` (a unit
+    not in FASTSIM_UNITS) made the importer drop the wheels and take the default λ = 0.1
+    (UDDS fuel +2.6 %), with ``defaults`` saying the file had no wheel inertia. Now λ =
+    n·J/(r²·Mtot) = 4·0.82/(0.326²·1644.27) = 0.018770 (12.83 in = 0.325882 m: 0.018784)."""
+    text = FUSION.read_text()
+    assert old in text
+    report = import_fastsim(text.replace(old, new))
+    hand = 4 * 0.82 / (radius**2 * FUSION_MASS)
+    assert hand == pytest.approx(0.018770 if radius == 0.326 else 0.018784, abs=1e-6)
+    assert report.vehicle.rotating_mass_factor == pytest.approx(hand, rel=1e-12)
+    assert not any("rotating_mass_factor" in d for d in report.defaults)
+
+
+def test_fastsim_unknown_unit_suffix_is_read_by_pint_or_an_error_naming_the_key():
+    """Found by an audit: ``cg_height_inches: 20.87`` gave no centre_of_gravity_height and no
+    word (a suffix not in FASTSIM_UNITS was skipped). Now a unit pint knows is converted
+    (20.87 in = 0.530098 m), an ending that is no unit is an error naming the key, and a count
+    in text or not whole is an error naming num_wheels; a wheel inertia without its radius is
+    listed as not imported, not called absent."""
+    text = FUSION.read_text().replace("cg_height_meters: 0.53", "cg_height_inches: 20.87")
+    v = import_fastsim(text).vehicle
+    assert v.centre_of_gravity_height == pytest.approx(20.87 * 0.0254, rel=1e-12)
+    bad = FUSION.read_text().replace("cg_height_meters: 0.53", "cg_height_inchez: 20.87")
+    with pytest.raises(ParameterError, match=r"cg_height_inchez: unknown unit 'inchez'") as e:
+        import_fastsim(bad)
+    assert "\n" not in str(e.value)
+    for wheels in ('"4"', "4.5", "0", "true"):
+        bad = FUSION.read_text().replace("num_wheels: 4", f"num_wheels: {wheels}")
+        with pytest.raises(ParameterError, match=r"chassis.num_wheels: must be a whole number"):
+            import_fastsim(bad)
+    partial = import_fastsim(FUSION.read_text().replace("  wheel_radius_meters: 0.326\n", ""))
+    assert any("without wheel_radius" in line for line in partial.not_imported)
+    assert not any("no wheel inertia in the file" in d for d in partial.defaults)
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "match"),
+    [
+        ("wheel_fric_coef: 0.7", "wheel_fric_coef: -0.7", r"wheel_fric_coef: must be in \(0, 2\]"),
+        (
+            "drive_axle_weight_frac: 0.59",
+            "drive_axle_weight_frac: -0.59",
+            r"drive_axle_weight_frac: must be in \(0, 1\]",
+        ),
+        (
+            "wheel_base_meters: 2.72",
+            "wheel_base_meters: -2.72",
+            r"wheel_base: must be in \(0, 500\] m \(got -2.72 m\)",
+        ),
+    ],
+)
+def test_fastsim_negative_chassis_values_are_errors_not_sign_flipped(old, new, match):
+    """Found by an audit: a negative friction coefficient, driven-axle share or wheelbase was
+    imported as its magnitude (0.7, 0.59, 2.72 m); only FASTSim 2's negative CG height (rear
+    drive) is meant so. Now they are errors naming the key and the allowed range; −0.53 m of
+    CG height is still 0.53 m."""
+    text = FUSION.read_text()
+    assert old in text
+    with pytest.raises(ParameterError, match=match) as exc:
+        import_fastsim(text.replace(old, new))
+    assert "\n" not in str(exc.value)
+    cg = import_fastsim(text.replace("cg_height_meters: 0.53", "cg_height_meters: -0.53"))
+    assert cg.vehicle.centre_of_gravity_height == 0.53
+
+
+def _camry_row() -> dict:
+    """Data row 22 of the EPA sample, the 2022 Toyota Camry (3875 lb), by column."""
+    import csv
+
+    with TSTCAR.open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert rows[22]["Equivalent Test Weight (lbs.)"] == "3875"
+    return rows[22]
+
+
+def _camry(tmp_path, name, changes):
+    """A one-row EPA file of the Camry with ``changes`` {column: text}."""
+    import csv
+
+    row = {**_camry_row(), **changes}
+    path = tmp_path / f"{name}.csv"
+    with path.open("w", newline="") as f:
+        out = csv.DictWriter(f, fieldnames=list(row))
+        out.writeheader()
+        out.writerow(row)
+    return path
+
+
+def test_epa_zero_test_weight_is_an_error_naming_the_weight(tmp_path):
+    """Found by an audit: ``Equivalent Test Weight (lbs.)`` = 0 gave ``internal error:
+    ZeroDivisionError`` (exit 1): λ = 4·0.815/(0.336²·Mtot) divided by it before the Vehicle
+    checked the mass. Now a ParameterError naming the column (exit 2), as for a negative
+    weight; the wheel-inertia factor itself refuses a mass <= 0 (at 1757.67 kg it is
+    4·0.815/(0.336²·1757.67) = 0.016429)."""
+    from tractive.io.importers.powertrain import wheel_inertia_factor
+
+    for weight in ("0", "-3875", "nan"):
+        path = _camry(tmp_path, f"etw{weight}", {"Equivalent Test Weight (lbs.)": weight})
+        with pytest.raises(ParameterError, match=r"Equivalent Test Weight \(lbs.\): .*> 0 lb"):
+            quiet(import_epa_testcar, path, 0)
+    res = runner.invoke(app, ["import", "epa", str(tmp_path / "etw0.csv"), "--row", "0"])
+    assert res.exit_code == 2 and "Equivalent Test Weight (lbs.)" in res.stderr
+    assert wheel_inertia_factor(3875 * LB) == pytest.approx(0.016429, abs=1e-6)
+    with pytest.raises(ParameterError, match="empty_mass: must be > 0 kg"):
+        wheel_inertia_factor(0.0)
+
+
+def test_fastsim_unknown_fuel_and_numbers_given_as_text_are_errors():
+    """Found by an audit: ``fs.fuel_type: CNG`` (or E85, anything unknown) became petrol without
+    a word, ``res.chrg_eff: "0.9"`` left the default 0.86, and ``transmission.eff_interp:
+    "0.875"`` was listed as "an efficiency map". Now each is an error naming the key (the
+    fuels known listed); Diesel is still diesel and ``chrg_eff: 0.9`` gives 0.9."""
+    text = FUSION.read_text()
+    for fuel in ("CNG", "E85"):
+        with pytest.raises(ParameterError, match=r"fs.fuel_type: unknown fuel .* gasoline"):
+            import_fastsim(text.replace("fuel_type: ~", f"fuel_type: {fuel}"))
+    diesel = quiet(import_fastsim, text.replace("fuel_type: ~", "fuel_type: Diesel"))
+    assert diesel.vehicle.energy_carrier == "diesel"
+    with pytest.raises(ParameterError, match=r"transmission.eff_interp: expected a number"):
+        import_fastsim(text.replace("eff_interp: 0.875", 'eff_interp: "0.875"'))
+    zoe = (DATA / "fastsim" / "2022_Renault_Zoe_ZE50_R135.yaml").read_text()
+    assert "      min_soc: 0.029" in zoe
+    good = zoe.replace("      min_soc: 0.029", "      min_soc: 0.029\n      chrg_eff: 0.9")
+    assert quiet(import_fastsim, good).vehicle.battery.charger_efficiency == 0.9
+    with pytest.raises(ParameterError, match=r"res.chrg_eff: expected a number, got '0.9'"):
+        quiet(import_fastsim, good.replace("chrg_eff: 0.9", 'chrg_eff: "0.9"'))
+
+
+def test_epa_row_of_zero_road_load_warns(tmp_path):
+    """Found by an audit: a row with A = B = C = 0 (a data error: no car coasts without
+    resistance) was imported without a word. Now it warns (PlausibilityWarning, not an
+    error): its road load at 80 km/h is 0 of its weight, below 0.003 (data/plausibility.toml);
+    the Camry's own row, (24.843 + 0.40298·49.71 + 0.015068·49.71²) lbf / 3875 lb = 0.0212,
+    does not warn."""
+    from tractive.errors import PlausibilityWarning
+
+    cols = ("Target Coef A (lbf)", "Target Coef B (lbf/mph)", "Target Coef C (lbf/mph**2)")
+    good = _camry(tmp_path, "camry", {})
+    a, b, c = (float(_camry_row()[k]) for k in cols)
+    mph = 80 / 3.6 / MPH
+    assert (a + b * mph + c * mph**2) / 3875 == pytest.approx(0.0212, abs=1e-4)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", PlausibilityWarning)
+        kept = import_epa_testcar(good, 0)
+    assert kept.vehicle.road_load_a == pytest.approx(a * LBF)
+    zero = _camry(tmp_path, "zero", dict.fromkeys(cols, "0"))
+    with pytest.warns(PlausibilityWarning, match=r"road load: 0 N at 80 km/h is 0 of the weight"):
+        import_epa_testcar(zero, 0)

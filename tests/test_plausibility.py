@@ -126,3 +126,22 @@ def test_an_implausible_air_density_is_named_not_the_drag_area_it_gives():
         tv.preset("hybrid-car").replace(air_density=1e-30)
     msgs = [str(w.message) for w in rec]
     assert len(msgs) == 1 and "air_density: 1e-30 kg/m³ is far outside" in msgs[0]
+
+
+def test_a_road_load_of_zero_or_far_below_any_car_warns():
+    """Found by an audit: a vehicle of zero road load (an EPA row with A = B = C = 0) raised no
+    plausibility warning. ``road_load_findings``: F(80 km/h)/(Mtot·g) below 0.003 (about half
+    a 40 t truck's 0.007 on the best tyres, data/plausibility.toml) warns. The lowest car of
+    the 2022 EPA list, the Lucid Air Dream P, (34.19 + 0.1331·49.71 + 0.01444·49.71²) lbf /
+    5500 lb = 0.0140, does not; 0 N and 40 N for a 1.5 t car (40/(1500·9.80665) = 0.00272) do;
+    a train is not checked."""
+    from tractive.plausibility import road_load_findings
+
+    lb, lbf, v = 0.45359237, 4.4482216152605, 80 / 3.6 / 0.44704
+    lucid = (34.19 + 0.1331 * v + 0.01444 * v**2) * lbf
+    assert lucid / (5500 * lb * 9.80665) == pytest.approx(0.0140, abs=1e-4)
+    assert road_load_findings("road", 5500 * lb, lucid) == []
+    assert road_load_findings("road", 1500.0, 0.0)[0].startswith("road load: 0 N at 80 km/h")
+    assert "0.00272 of the weight" in road_load_findings("road", 1500.0, 40.0)[0]
+    assert road_load_findings("rail", 400e3, 0.0) == []
+    assert ranges()["road"]["road_load_per_weight_min"] == 0.003

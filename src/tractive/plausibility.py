@@ -15,6 +15,7 @@ from functools import cache
 from importlib import resources
 from typing import Any
 
+from tractive.constants import STANDARD_GRAVITY
 from tractive.errors import PlausibilityWarning
 
 
@@ -58,6 +59,26 @@ def vehicle_findings(
         if msg:
             out.append(msg)
     return out
+
+
+def road_load_findings(category: str, total_mass: float, road_load: float) -> list[str]:
+    """A message when a vehicle's road load ``road_load`` (N, on flat ground without wind at
+    ``road_load_speed_kmh`` of its kind: A + B·v + C·v², or r0·Mtot·g + ½·ρ·cx·S·v²) per its
+    weight Mtot·g (``total_mass`` kg) lies below ``road_load_per_weight_min``: zero or far below
+    any real vehicle's, most often a coast-down row of zeros. Kinds without the bound
+    (rail, bicycles) are not checked."""
+    r = ranges()[category]
+    if "road_load_per_weight_min" not in r:
+        return []
+    low, speed = r["road_load_per_weight_min"], r["road_load_speed_kmh"]
+    share = road_load / (total_mass * STANDARD_GRAVITY)
+    if share >= low:
+        return []
+    return [
+        f"road load: {road_load:.4g} N at {speed:g} km/h is {share:.3g} of the weight, far "
+        f"below any {category} vehicle's ({low:g} and more; cars 0.014-0.027): check A, B, C "
+        "(or rolling_coefficient, drag_coefficient·frontal_area)"
+    ]
 
 
 def control_findings(reaction_time: float, emergency_deceleration: float) -> list[str]:

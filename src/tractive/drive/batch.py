@@ -356,10 +356,15 @@ def batch_table(
             carriers = [c.carrier for c in chains] if len(chains) > 1 else chains[0].carrier
             for key, value in fuel_columns(carriers, lg.fuel_energy, dist, engine).items():
                 df[key] = value
-        hybrid = vehicles["hy_mode"] != 0
-        if hybrid.any():  # no plug: no wall energy, no charger (as Trip.summary leaves out);
-            # the rows held the net battery change over the charger (-0.06 kWh on demo-urban)
-            for key in ("wall_energy_kwh", "charger_loss_energy_kwh", "energy_wall_kwh_per_100km"):
-                if key in df:
-                    df[key] = np.where(hybrid, np.nan, df[key])
+        _no_plug(df, vehicles["hy_mode"] != 0)
     return pd.concat([label.reset_index(drop=True), df], axis=1)
+
+
+def _no_plug(df: pd.DataFrame, hybrid: np.ndarray) -> None:
+    """A hybrid has no plug: no wall energy, no charger, as :meth:`Trip.summary` leaves them
+    out (NaN in its rows, which held its net battery change over the charger: -0.06 kWh on
+    demo-urban)."""
+    if hybrid.any():
+        for key in ("wall_energy_kwh", "charger_loss_energy_kwh", "energy_wall_kwh_per_100km"):
+            if key in df:
+                df[key] = np.where(hybrid, np.nan, df[key])

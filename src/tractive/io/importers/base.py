@@ -9,6 +9,7 @@ from typing import Any
 
 from tractive.errors import ParameterError
 from tractive.physics.vehicle import Vehicle, preset
+from tractive.plausibility import warn_all
 
 
 class NotImportedWarning(UserWarning):
@@ -102,9 +103,23 @@ class Builder:
             vehicle = Vehicle(**self.values)
         except ParameterError as exc:
             raise ParameterError(exc.field, exc.message, exc.where or self.where) from None
+        warn_all(road_load_findings_of(vehicle), f"vehicle {vehicle.name!r}")
         return ImportReport(
             vehicle, tuple(self.mapping), tuple(self.not_imported), tuple(self.defaults)
         )
+
+
+def road_load_findings_of(vehicle: Vehicle) -> list[str]:
+    """:func:`tractive.plausibility.road_load_findings` of ``vehicle``: its resistance on flat
+    ground at the kind's reference speed (a coast-down row of zeros is a data error)."""
+    from tractive.physics.forces import vehicle_resistance
+    from tractive.plausibility import ranges, road_load_findings
+
+    speed = ranges()[vehicle.category].get("road_load_speed_kmh")
+    if speed is None:
+        return []
+    force = float(vehicle_resistance(vehicle, speed / 3.6))
+    return road_load_findings(vehicle.category, vehicle.total_mass, force)
 
 
 def warned(report: ImportReport) -> Vehicle:

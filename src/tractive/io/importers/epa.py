@@ -259,6 +259,12 @@ def import_epa_testcar(path: str | Path, row: int | str = 0) -> ImportReport:
     if f["carrier"] == "electricity":
         b.set("energy_chain", BATTERY_CHAIN, "electric test car: energy stored on board")
     col = 0 if kind == "full" else 1
+    if not f["etw"] > 0.0:  # (also NaN) before the wheel inertia divides by it
+        raise ParameterError(
+            str(COLUMNS["etw"][col]),
+            f"data row {hits[0]}: the test weight must be > 0 lb (got {f['etw']:g})",
+            where,
+        )
     mass = f["etw"] * LB  # lb -> kg here: etw·0.45359237 exactly (pint may differ by 1 ulp)
     b.set("empty_mass", f"{mass!r} kg", f"{COLUMNS['etw'][col]} lb · 0.45359237 (Mtot = ETW)")
     for key in ("a", "b", "c"):

@@ -11,34 +11,17 @@ from pathlib import Path
 from typing import Any
 
 from tractive.errors import ParameterError
-from tractive.io.files import exists, read_text
 from tractive.io.importers.base import BATTERY_CHAIN, Builder, ImportReport
 from tractive.io.importers.fastsim_hybrid import fs_hybrid
-from tractive.io.importers.powertrain import fs_electric, fs_engine
-
-# FASTSim 3 names a quantity's unit in its key (``pwr_out_max_watts``); it also reads other units
-# (``_kilowatts``, ``_pounds``, ...): the suffixes it accepts for the quantities read here.
-FASTSIM_UNITS = {
-    "watts": "W",
-    "kilowatts": "kW",
-    "horsepower": "hp",
-    "kilograms": "kg",
-    "pounds": "lb",
-    "meters": "m",
-    "kilometers": "km",
-    "miles": "mi",
-    "feet": "ft",
-    "square_meters": "m^2",
-    "square_feet": "ft^2",
-    "kilogram_square_meters": "kg*m^2",
-    "joules": "J",
-    "kilowatt_hours": "kWh",
-    "seconds": "s",
-    "meters_per_second": "m/s",
-    "meters_per_second_squared": "m/s^2",
-    "ratio": "",
-    "percent": "%",
-}
+from tractive.io.importers.fastsim_read import (
+    TEXT,
+    fs_get,
+    fs_table,
+    is_none,
+    read_fastsim,
+    show_quantity,
+)
+from tractive.io.importers.powertrain import fs_electric, fs_engine, fs_number
 
 FASTSIM_POWERTRAINS = {
     "Conv": "conventional",
@@ -68,100 +51,9 @@ holds none, and the ``air_density`` 1.2 it records is not the one used: benchmar
 measures pwr_drag/(½·cd·A·v̄³) = 1.172848 on every moving step of UDDS and HWFET)."""
 
 
-TEXT = "FASTSim YAML text"
-"""The origin named in errors about YAML given as text."""
-
-
-def _is_none(value: Any) -> bool:
-    return value is None or (isinstance(value, str) and value.strip() in ("None", "~", ""))
-
-
-def _fs_get(table: Any, base: str, where: str, dimensionless: bool = False) -> str | None:
-    """The value of quantity ``base`` in a FASTSim table as "number unit" (None if absent): the
-    key ``base_<unit>`` with a unit of :data:`FASTSIM_UNITS`, or ``base`` alone when
-    dimensionless. Two unit variants of one quantity are an error (as in FASTSim)."""
-    if not isinstance(table, dict):
-        return None
-    found = []
-    for key, value in table.items():
-        if key == base and dimensionless:
-            found.append((key, value, ""))
-        elif isinstance(key, str) and key.startswith(base + "_"):
-            unit = FASTSIM_UNITS.get(key[len(base) + 1 :])
-            if unit is not None:
-                found.append((key, value, unit))
-    found = [f for f in found if not _is_none(f[1])]
-    if len(found) > 1:
-        keys = ", ".join(k for k, _, _ in found)
-        raise ParameterError(base, f"give one unit variant, not several ({keys})", where)
-    if not found:
-        return None
-    key, value, unit = found[0]
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ParameterError(key, f"expected a number, got {value!r}", where)
-    return f"{float(value)!r} {unit}".strip()
-
-
-def _show(quantity: str | None) -> str:
-    """ "2124000000.0 J" -> "2.124e+09 J" (for messages)."""
-    if not quantity:
-        return str(quantity)
-    number, _, unit = quantity.partition(" ")
-    return f"{float(number):.4g} {unit}".strip()
-
-
-def _fs_table(data: dict[str, Any], key: str, where: str) -> dict[str, Any]:
-    value = data.get(key)
-    if not isinstance(value, dict):
-        raise ParameterError(key, "missing or not a table (a FASTSim 3 vehicle file has it)", where)
-    return value
-
-
-def _yaml_loader() -> Any:
-    """PyYAML's safe loader that also reads an exponent without a dot (``1e5``) as a number, as
-    YAML 1.2 and FASTSim's serde_yaml do (PyYAML's YAML 1.1 rules read it as the text "1e5")."""
-    import re
-
-    import yaml
-
-    class Loader(yaml.SafeLoader):
-        pass
-
-    exponent = re.compile(r"^[-+]?[0-9][0-9_]*[eE][-+]?[0-9]+$")
-    Loader.add_implicit_resolver("tag:yaml.org,2002:float", exponent, list("-+0123456789"))
-    return Loader
-
-
-def _read_fastsim(path_or_text: str | Path) -> tuple[dict[str, Any], str]:
-    """Parsed YAML and the name of its origin (file name, or "FASTSim YAML text")."""
-    import yaml
-
-    text = str(path_or_text)
-    if isinstance(path_or_text, Path) or ("\n" not in text and exists(text, file=True)):
-        where = str(Path(text))
-        text = read_text(text, "file")
-    elif "\n" not in text and text.lower().endswith((".yaml", ".yml")):
-        where = text
-        text = read_text(text, "file")  # the one-line error of a missing file
-    else:
-        where = TEXT
-    try:
-        data = yaml.load(text, Loader=_yaml_loader())  # a SafeLoader subclass
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = f", line {mark.line + 1}" if mark is not None else ""
-        problem = getattr(exc, "problem", None) or type(exc).__name__
-        raise ParameterError("yaml", f"not valid YAML: {problem}", f"{where}{line}") from None
-    if not isinstance(data, dict) or "pt_type" not in data or "chassis" not in data:
-        raise ParameterError(
-            "pt_type", "not a FASTSim 3 vehicle file (needs the keys pt_type and chassis)", where
-        )
-    return data, where
-
-
 def _fs_powertrain(b: Builder, data: dict[str, Any]) -> None:
     """Energy carrier, maximum power, transmission efficiency; the rest goes to not_imported."""
-    pt = _fs_table(data, "pt_type", b.where)
+    pt = fs_table(data, "pt_type", b.where)
     if len(pt) != 1 or next(iter(pt)) not in FASTSIM_POWERTRAINS:
         known = ", ".join(FASTSIM_POWERTRAINS)
         raise ParameterError("pt_type", f"expected one of {known} (got {list(pt)})", b.where)
@@ -172,23 +64,23 @@ def _fs_powertrain(b: Builder, data: dict[str, Any]) -> None:
     if kind == "battery-electric":
         b.set("energy_carrier", "electricity", f"pt_type.{variant}")
         b.set("energy_chain", BATTERY_CHAIN, f"pt_type.{variant} (energy stored on board)")
-        power = _fs_get(em, "pwr_out_max", b.where)
+        power = fs_get(em, "pwr_out_max", b.where)
         b.set("max_power", power, f"pt_type.{variant}.em.pwr_out_max")
     else:
         fs = body.get("fs")
         if fs is not None and not isinstance(fs, dict):
             raise ParameterError(f"pt_type.{variant}.fs", f"expected a table (got {fs!r})",
                                  b.where)  # fmt: skip
-        carrier = _fs_fuel(fs)
+        carrier = _fs_fuel(fs, f"pt_type.{variant}.fs.fuel_type", b.where)
         b.set("energy_carrier", carrier, f"pt_type.{variant}.fs.fuel_type (none: petrol)")
-        power = _fs_get(fc, "pwr_out_max", b.where)
+        power = fs_get(fc, "pwr_out_max", b.where)
         b.set("max_power", power, f"pt_type.{variant}.fc.pwr_out_max (engine)")
     if power is None:
         raise ParameterError("pwr_out_max", f"pt_type.{variant}: no maximum power", b.where)
     _fs_transmission(b, body.get("transmission"), variant)
 
     def get(table: Any, base: str) -> str | None:
-        return _fs_get(table, base, b.where)
+        return fs_get(table, base, b.where)
 
     p = f"pt_type.{variant}"
     hybrid = False
@@ -205,13 +97,28 @@ def _fs_powertrain(b: Builder, data: dict[str, Any]) -> None:
     _fs_not_imported(b, variant, kind, body, fc, em, res, hybrid)
 
 
-def _fs_fuel(fs: Any) -> str:
-    fuel = str((fs or {}).get("fuel_type") or "").lower()  # a table or None (checked)
-    if "diesel" in fuel:
-        return "diesel"
-    if "hydrogen" in fuel or fuel == "h2":
-        return "hydrogen"
-    return "petrol"
+FASTSIM_FUELS = {
+    "gasoline": "petrol",
+    "petrol": "petrol",
+    "diesel": "diesel",
+    "hydrogen": "hydrogen",
+    "h2": "hydrogen",
+}
+"""``fs.fuel_type`` (any case) -> energy carrier; none given: petrol (FASTSim's fuel is
+gasoline). Another fuel (CNG, E85, ...) is an error, as in the EPA importer: tractive has no
+energy chain for it."""
+
+
+def _fs_fuel(fs: Any, field: str, where: str) -> str:
+    """The energy carrier of ``fs.fuel_type`` (:data:`FASTSIM_FUELS`; ``field`` names the key)."""
+    fuel = (fs or {}).get("fuel_type")  # a table or None (checked)
+    if is_none(fuel):
+        return "petrol"
+    carrier = FASTSIM_FUELS.get(str(fuel).strip().lower()) if isinstance(fuel, str) else None
+    if carrier is None:
+        known = ", ".join(FASTSIM_FUELS)
+        raise ParameterError(field, f"unknown fuel {fuel!r}; expected one of {known}", where)
+    return carrier
 
 
 def _fs_transmission(b: Builder, tr: Any, variant: str) -> None:
@@ -224,8 +131,10 @@ def _fs_transmission(b: Builder, tr: Any, variant: str) -> None:
     src = f"pt_type.{variant}.transmission.eff_interp"
     if isinstance(eff, int | float) and not isinstance(eff, bool):
         b.set("transmission_efficiency", float(eff), src)
-    elif eff is not None:
+    elif isinstance(eff, dict | list):
         b.not_imported.append(f"{src}: an efficiency map (transmission_efficiency left default)")
+    elif not is_none(eff):  # text or true/false where FASTSim has a number or a map
+        raise ParameterError(src, f"expected a number or a map, got {eff!r}", b.where)
 
 
 def _fs_not_imported(
@@ -249,31 +158,31 @@ def _fs_not_imported(
         if b.values["energy_carrier"] not in ("petrol", "diesel"):
             b.not_imported.append(f"{p}.fc: engine of fuel {b.values['energy_carrier']} "
                                   "(no engine model; constant energy chain)")  # fmt: skip
-        if _fs_get(fc, "pwr_out_max_init", b.where) or _fs_get(fc, "pwr_ramp_lag", b.where):
+        if fs_get(fc, "pwr_out_max_init", b.where) or fs_get(fc, "pwr_ramp_lag", b.where):
             b.not_imported.append(f"{p}.fc.pwr_out_max_init, pwr_ramp_lag: engine power ramp")
     fs = body.get("fs")
-    cap = _fs_get(fs, "energy_capacity", b.where)
+    cap = fs_get(fs, "energy_capacity", b.where)
     if cap:
-        b.not_imported.append(f"{p}.fs.energy_capacity = {_show(cap)}: fuel tank (range)")
+        b.not_imported.append(f"{p}.fs.energy_capacity = {show_quantity(cap)}: fuel tank (range)")
     if kind != "battery-electric" and not hybrid and isinstance(em, dict):
         b.not_imported.append(f"{p}.em: motor of the hybrid (not imported)")
     if kind != "battery-electric" and not hybrid and isinstance(res, dict):
-        cap = _fs_get(res, "energy_capacity", b.where)
-        b.not_imported.append(f"{p}.res: battery of the hybrid ({_show(cap)})")
-    alt = body.get("alt_eff")
-    if isinstance(alt, int | float) and alt != 1.0:
+        cap = fs_get(res, "energy_capacity", b.where)
+        b.not_imported.append(f"{p}.res: battery of the hybrid ({show_quantity(cap)})")
+    alt = fs_number(body, "alt_eff", f"{p}.alt_eff", b.where)
+    if alt is not None and alt != 1.0:
         b.not_imported.append(f"{p}.alt_eff = {alt}: alternator efficiency of the auxiliaries")
     cntrl = body.get("pt_cntrl")
     if not hybrid and kind == "conventional" and isinstance(cntrl, dict) and "StartStop" in cntrl:
         rest = cntrl["StartStop"] if isinstance(cntrl["StartStop"], dict) else {}
-        on = _fs_get(rest, "fc_min_time_on", b.where)
+        on = fs_get(rest, "fc_min_time_on", b.where)
         if on is not None and float(on.partition(" ")[0]) > 0.0:
             b.not_imported.append(
                 f"{p}.pt_cntrl.StartStop.fc_min_time_on = {on}: the engine's minimum on-time "
                 "(tractive: off whenever the vehicle stands)"
             )
         for key in ("temp_fc_forced_on", "temp_fc_allowed_off"):
-            if _fs_get(rest, key, b.where) is not None:
+            if fs_get(rest, key, b.where) is not None:
                 b.not_imported.append(f"{p}.pt_cntrl.StartStop.{key}: engine temperature rule")
     elif not hybrid and (isinstance(cntrl, dict) or cntrl not in (None, "Normal")):
         b.not_imported.append(f"{p}.pt_cntrl: powertrain control (start-stop, hybrid rules)")
@@ -288,13 +197,13 @@ def _fs_not_imported(
 
 def _fs_chassis(b: Builder, data: dict[str, Any]) -> None:
     """Resistances, mass, rotating wheels and the adhesion inputs of the chassis."""
-    ch = _fs_table(data, "chassis", b.where)
+    ch = fs_table(data, "chassis", b.where)
     for name, key, dimensionless in (
         ("drag_coefficient", "drag_coef", True),
         ("frontal_area", "frontal_area", False),
         ("rolling_coefficient", "wheel_rr_coef", True),
     ):
-        value = _fs_get(ch, key, b.where, dimensionless)
+        value = fs_get(ch, key, b.where, dimensionless)
         if value is None:
             raise ParameterError(key, "missing in chassis", b.where)
         b.set(name, value, f"chassis.{key}")
@@ -309,24 +218,45 @@ def _fs_chassis(b: Builder, data: dict[str, Any]) -> None:
                 "drive_type", f"expected one of {', '.join(FASTSIM_DRIVE)}", b.where
             )
         b.pending("drive", FASTSIM_DRIVE[drive], "chassis.drive_type")
-    for name, key, dimensionless in (
-        ("driven_axle_load_share", "drive_axle_weight_frac", True),
-        ("centre_of_gravity_height", "cg_height", False),
-        ("wheelbase", "wheel_base", False),
-        ("adhesion_coefficient", "wheel_fric_coef", True),
-    ):
-        value = _fs_get(ch, key, b.where, dimensionless)
-        if value is not None:
-            if value.startswith("-"):  # FASTSim 2 files: a negative CG height meant rear drive
-                value = value[1:]
-            b.pending(name, value, f"chassis.{key}")
+    for name, key, dimensionless, unit, hi in CHASSIS_ADHESION:
+        value = fs_get(ch, key, b.where, dimensionless)
+        if value is None:
+            continue
+        if key == "cg_height" and value.startswith("-"):
+            value = value[1:]  # FASTSim 2 files: a negative CG height meant rear drive
+        else:
+            _check_range(value, key, unit, hi, b.where)
+        b.pending(name, value, f"chassis.{key}")
+
+
+CHASSIS_ADHESION = (
+    ("driven_axle_load_share", "drive_axle_weight_frac", True, "", 1.0),
+    ("centre_of_gravity_height", "cg_height", False, "m", 20.0),
+    ("wheelbase", "wheel_base", False, "m", 500.0),
+    ("adhesion_coefficient", "wheel_fric_coef", True, "", 2.0),
+)
+"""(Vehicle field, FASTSim chassis key, dimensionless, SI unit, upper bound): the adhesion
+inputs, each in (0, upper bound] as the Vehicle's field (the CG height from 0). Only the CG
+height's sign is dropped (FASTSim 2's negative height for rear drive); a negative axle share,
+wheelbase or friction coefficient is an error naming the key."""
+
+
+def _check_range(value: str, key: str, unit: str, hi: float, where: str) -> None:
+    """``value`` ("number unit", FASTSim key ``key``) in (0, ``hi``] ``unit``, else an error
+    naming the key and the range."""
+    from tractive.units import parse_quantity
+
+    x = parse_quantity(value, unit or "dimensionless", key, where)
+    if not 0.0 < x <= hi:
+        u = f" {unit}" if unit else ""
+        raise ParameterError(f"chassis.{key}", f"must be in (0, {hi:g}]{u} (got {value})", where)
 
 
 def _fs_total_mass(data: dict[str, Any], where: str) -> float | None:
     """kg: the vehicle's ``mass`` (else ``chassis.mass``), None when neither is given."""
     from tractive.units import parse_quantity
 
-    mass = _fs_get(data, "mass", where) or _fs_get(data.get("chassis"), "mass", where)
+    mass = fs_get(data, "mass", where) or fs_get(data.get("chassis"), "mass", where)
     return None if mass is None else parse_quantity(mass, "kg", "mass", where)
 
 
@@ -335,10 +265,10 @@ def _fs_mass(b: Builder, data: dict[str, Any], ch: dict[str, Any]) -> None:
     ``cargo_mass`` = chassis.cargo_mass and ``empty_mass`` = the rest; λ from the wheels."""
     from tractive.units import parse_quantity
 
-    mass = _fs_get(data, "mass", b.where)
+    mass = fs_get(data, "mass", b.where)
     src = "mass (the vehicle's total mass, cargo included)"
     if mass is None:
-        mass, src = _fs_get(ch, "mass", b.where), "chassis.mass"
+        mass, src = fs_get(ch, "mass", b.where), "chassis.mass"
     if mass is None:
         raise ParameterError(
             "mass",
@@ -349,33 +279,65 @@ def _fs_mass(b: Builder, data: dict[str, Any], ch: dict[str, Any]) -> None:
     total = parse_quantity(mass, "kg", "mass", b.where)
     if not total > 0.0:  # before the cargo is checked against it
         raise ParameterError("mass", f"must be > 0 kg (got {total:g} kg)", b.where)
-    cargo_text = _fs_get(ch, "cargo_mass", b.where)
+    cargo_text = fs_get(ch, "cargo_mass", b.where)
     cargo = parse_quantity(cargo_text, "kg", "cargo_mass", b.where) if cargo_text else 0.0
     if not 0 <= cargo < total:
         raise ParameterError("cargo_mass", f"must be in [0, mass = {total:g} kg)", b.where)
     b.set("empty_mass", f"{total - cargo!r} kg", f"{src} - chassis.cargo_mass")
     b.set("cargo_mass", f"{cargo!r} kg", "chassis.cargo_mass")
-    inertia = _fs_get(ch, "wheel_inertia", b.where)
-    radius = _fs_get(ch, "wheel_radius", b.where)
+    _fs_wheels(b, ch, total)
+
+
+def _fs_wheels(b: Builder, ch: dict[str, Any], total: float) -> None:
+    """λ = n·J/(r²·Mtot) of ``chassis.num_wheels`` (a whole number >= 1; 4.0 is 4),
+    ``wheel_inertia`` and ``wheel_radius`` (kg·m², m, any unit of length or inertia); the
+    Vehicle default, said in ``defaults``, without all three (listed when one or two are
+    given)."""
+    from tractive.units import parse_quantity
+
+    inertia = fs_get(ch, "wheel_inertia", b.where)
+    radius = fs_get(ch, "wheel_radius", b.where)
     wheels = ch.get("num_wheels")
-    if inertia and radius and isinstance(wheels, int) and wheels > 0:
-        j = parse_quantity(inertia, "kg*m^2", "wheel_inertia", b.where)
-        r = parse_quantity(radius, "m", "wheel_radius", b.where)
-        if r <= 0:
-            raise ParameterError("wheel_radius", "must be > 0 m", b.where)
-        b.set(
-            "rotating_mass_factor",
-            wheels * j / (r * r * total),
-            "chassis: num_wheels·wheel_inertia/(wheel_radius²·mass)",
+    if is_none(wheels):
+        wheels = None
+    elif (
+        isinstance(wheels, bool)
+        or not isinstance(wheels, int | float)
+        or not (wheels >= 1 and float(wheels).is_integer())
+    ):
+        raise ParameterError(
+            "chassis.num_wheels", f"must be a whole number >= 1 (got {wheels!r})", b.where
         )
-    else:
-        b.defaults.append("rotating_mass_factor: no wheel inertia in the file (Vehicle default)")
+    given = {"num_wheels": wheels, "wheel_inertia": inertia, "wheel_radius": radius}
+    if None in given.values():
+        if any(v is not None for v in given.values()):
+            have = ", ".join(k for k, v in given.items() if v is not None)
+            lack = ", ".join(k for k, v in given.items() if v is None)
+            b.not_imported.append(
+                f"chassis.{have}: wheel inertia without {lack} (rotating_mass_factor: the "
+                "Vehicle default)"
+            )
+        else:
+            b.defaults.append(
+                "rotating_mass_factor: no wheel inertia in the file (Vehicle default)"
+            )
+        return
+    assert inertia is not None and radius is not None and wheels is not None
+    j = parse_quantity(inertia, "kg*m^2", "wheel_inertia", b.where)
+    r = parse_quantity(radius, "m", "wheel_radius", b.where)
+    if r <= 0:
+        raise ParameterError("wheel_radius", "must be > 0 m", b.where)
+    b.set(
+        "rotating_mass_factor",
+        int(wheels) * j / (r * r * total),
+        "chassis: num_wheels·wheel_inertia/(wheel_radius²·mass)",
+    )
 
 
 def import_fastsim(path_or_text: str | Path) -> ImportReport:
     """Read a FASTSim 3 vehicle (a YAML file, or its text) into a :class:`Vehicle`, with the
     mapping and the list of what was not imported (docs/importers.md)."""
-    data, where = _read_fastsim(path_or_text)
+    data, where = read_fastsim(path_or_text)
     try:
         return _import_fastsim(data, where)
     except (TypeError, AttributeError, ValueError, KeyError, IndexError, ZeroDivisionError) as exc:
@@ -395,9 +357,9 @@ def _import_fastsim(data: dict[str, Any], where: str) -> ImportReport:
     b = Builder(where)
     name = str(data.get("name") or "").strip() or Path(where).stem
     b.set("name", name, "name")
-    words = [str(data[k]) for k in ("year", "make", "model", "trim") if not _is_none(data.get(k))]
+    words = [str(data[k]) for k in ("year", "make", "model", "trim") if not is_none(data.get(k))]
     label = " ".join(words) if len(words) > 1 else name
-    doc = "" if _is_none(data.get("doc")) else f"; {data['doc']}"
+    doc = "" if is_none(data.get("doc")) else f"; {data['doc']}"
     b.set("description", f"FASTSim 3 vehicle {label}{doc}", "name, year, make, model, trim, doc")
     version = data.get("min_fastsim_version")
     b.set(
@@ -414,10 +376,10 @@ def _import_fastsim(data: dict[str, Any], where: str) -> ImportReport:
     b.set("category", "road", "FASTSim models road vehicles")
     _fs_powertrain(b, data)
     _fs_chassis(b, data)
-    aux = _fs_get(data, "pwr_aux_base", b.where)
+    aux = fs_get(data, "pwr_aux_base", b.where)
     if aux is not None:
         b.set("auxiliary_power", aux, "pwr_aux_base")
     for key in ("cabin", "hvac"):
-        if not _is_none(data.get(key)):
+        if not is_none(data.get(key)):
             b.not_imported.append(f"{key}: thermal model (cabin, HVAC)")
     return b.report()

@@ -19,6 +19,7 @@ from tractive.io.importers.powertrain import (
     fs_battery,
     fs_drive,
     fs_engine,
+    fs_number,
     soc_window,
 )
 from tractive.physics.hybrid import DEFAULT_SOC_TARGET
@@ -117,9 +118,8 @@ def fs_hybrid(b: Builder, body: dict[str, Any], p: str, get: Any, total_mass: fl
     )
     drive = fs_drive(b, em, p)
     battery = fs_battery(b, res, p, get)
-    state = res.get("state")
-    soc0 = state.get("soc") if isinstance(state, dict) else None
-    if isinstance(soc0, int | float) and not isinstance(soc0, bool) and lo <= soc0 <= hi:
+    soc0 = fs_number(res.get("state"), "soc", f"{p}.res.state.soc", b.where)
+    if soc0 is not None and lo <= soc0 <= hi:
         battery["initial_soc"] = _window(float(soc0), lo, hi)
         b.mapping.append(("battery.initial_soc", f"{battery['initial_soc']:.6g}",
                           f"{p}.res.state.soc = {soc0} in the window {lo}-{hi}"))  # fmt: skip
@@ -165,8 +165,10 @@ def _soc_target(
     if rgwdb is None or total_mass is None:
         return None
     speed, cap = get(rgwdb, "speed_soc_fc_on_buffer"), get(res, "energy_capacity")
-    coeff = rgwdb.get("speed_soc_fc_on_buffer_coeff", 1.0)
-    if speed is None or cap is None or not isinstance(coeff, int | float):
+    key = "speed_soc_fc_on_buffer_coeff"
+    coeff = fs_number(rgwdb, key, f"{p}.pt_cntrl.RGWDB.{key}", b.where)
+    coeff = 1.0 if coeff is None else coeff
+    if speed is None or cap is None:
         return None
     lo, hi = soc_window(res, p, b.where)
     v = parse_quantity(speed, "m/s", "speed_soc_fc_on_buffer", b.where)

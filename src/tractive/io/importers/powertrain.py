@@ -58,7 +58,10 @@ the defaults the 0-60 validation also gives engine cars."""
 def wheel_inertia_factor(total_mass: float) -> float:
     """λ = n·J/(r²·Mtot) of FASTSim's default wheels (:data:`WHEEL_INERTIA`, :data:`WHEEL_RADIUS`,
     4 wheels) for a vehicle of ``total_mass`` kg (FASTSim's wheel-inertia power, see
-    docs/importers.md)."""
+    docs/importers.md). A mass that is not > 0 kg is a ParameterError naming ``empty_mass``
+    (the mass it divides by), not a ZeroDivisionError."""
+    if not total_mass > 0.0:  # also NaN
+        raise ParameterError("empty_mass", f"must be > 0 kg (got {total_mass:g} kg)")
     return WHEELS * WHEEL_INERTIA / (WHEEL_RADIUS**2 * total_mass)
 
 
@@ -370,6 +373,23 @@ def fs_drive(b: Builder, em: dict[str, Any], p: str) -> dict[str, Any]:
     return drive
 
 
+def fs_number(table: Any, key: str, field: str, where: str) -> float | None:
+    """The plain number ``table[key]`` of a FASTSim table (None when absent or null); text,
+    true/false or a table where FASTSim has a number is an error naming the key (``field``:
+    its full name), never read as absent."""
+    value = table.get(key) if isinstance(table, dict) else None
+    if value is None or (isinstance(value, str) and value.strip() in ("None", "~", "")):
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ParameterError(field, f"expected a number, got {value!r}", where)
+    return float(value)
+
+
+CHARGER_KEYS = ("chrg_eff", "chg_eff", "charger_eff", "charger_efficiency")
+"""The keys of a charger efficiency in ``res`` or ``em`` (FASTSim 2's ``chg_eff`` and
+spellings of it; FASTSim 3.1's vehicles have none)."""
+
+
 def energy_capacity(res: dict[str, Any], p: str, get: Any, where: str) -> str:
     """FASTSim's ``res.energy_capacity`` as "number unit" (``get`` reads a quantity), which
     must be given and > 0, else a ParameterError naming it."""
@@ -409,9 +429,10 @@ def fs_battery(b: Builder, res: dict[str, Any], p: str, get: Any) -> dict[str, A
     power = get(res, "pwr_out_max")
     if power is not None:  # FASTSim limits charge and discharge by pwr_out_max
         battery["discharge_power"] = battery["charge_power"] = power
-    for key in ("chrg_eff", "chg_eff", "charger_eff", "charger_efficiency"):
-        if isinstance(res.get(key), int | float):
-            battery["charger_efficiency"] = float(res[key])
+    for key in CHARGER_KEYS:
+        eff = fs_number(res, key, f"{p}.res.{key}", b.where)
+        if eff is not None:
+            battery["charger_efficiency"] = eff
     if res.get("thrml") not in (None, "None"):
         b.not_imported.append(f"{p}.res.thrml: battery thermal model")
     return battery
@@ -429,9 +450,10 @@ def fs_electric(b: Builder, em: Any, res: Any, p: str, get: Any) -> None:
     b.set("electric_drive", drive, f"{p}.em.{key} (map over output-power fraction; FASTSim's "
           "regeneration at η(0) and without fade)")  # fmt: skip
     battery = fs_battery(b, res, p, get)
-    for key in ("chrg_eff", "chg_eff", "charger_eff", "charger_efficiency"):
-        if isinstance(em.get(key), int | float):
-            battery["charger_efficiency"] = float(em[key])
+    for key in CHARGER_KEYS:
+        eff = fs_number(em, key, f"{p}.em.{key}", b.where)
+        if eff is not None:
+            battery["charger_efficiency"] = eff
     b.set("battery", battery, f"{p}.res: energy_capacity·(max_soc − min_soc), pwr_out_max")
     if res.get("eff_interp") is not None:
         b.not_imported.append(
