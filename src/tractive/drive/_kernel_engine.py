@@ -57,10 +57,11 @@ def map_fuel(g, fc_x, fc_eff, pout):
     # no search with the engine off (Pout <= 0: a hybrid's, most of a city cycle), by the
     # loop's bound and not by a branch around the table reads: read on every path, the tables
     # need no reference counting per call (see physics.step.transmission_eta); a branch made
-    # the petrol car's UDDS run 1.5x slower
+    # the petrol car's UDDS run 1.5x slower. The cell is the count of points above the first
+    # that lie below x (the axis increases: the last such point), without a branch per point
+    # (a compare that the power of the step decides is a misprediction half the time)
     for i in range(1, g.nmap if pout > 0.0 else 1):
-        if fc_x[i] < x:
-            j = i
+        j += fc_x[i] < x
     j = min(j, g.nmap - 2)
     x0 = fc_x[j]
     x1 = fc_x[j + 1]

@@ -27,9 +27,8 @@ def _cell(x, n, xs):
     """(j, w): the cell j of the increasing axis ``xs`` (first n points) holding x and the weight
     w of its upper point (x held within the axis)."""
     j = 0
-    for i in range(1, n - 1):
-        if xs[i] <= x:
-            j = i
+    for i in range(1, n - 1):  # the last point <= x: a count on an increasing axis, no branch
+        j += xs[i] <= x
     w = (x - xs[j]) / (xs[j + 1] - xs[j])
     return j, min(max(w, 0.0), 1.0)
 
