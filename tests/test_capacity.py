@@ -137,6 +137,24 @@ def test_compare_modes_table():
         modes.compare_modes(["zeppelin"])
 
 
+def test_modes_say_whether_a_station_dwell_is_included():
+    """Found by a new user's trial: a bus lane (1191 veh/h, 107,210 pphpd without stops) looked
+    like twice a metro line (with its 30 s station dwell); each row now says which (the dwell
+    of data/modes.toml, or none: an open line), in the table and on the plot's ticks."""
+    import tomllib
+    from importlib import resources
+
+    data = tomllib.loads((resources.files("tractive") / "data" / "modes.toml").read_text())
+    row = modes.compare_modes().set_index("mode")
+    for name in modes.mode_names():
+        m = data.get(name) or data.get("modes", {}).get(name, {})
+        dwell = m.get("dwell_time")
+        want = "none" if dwell in (None, 0, "0 s") else f"{float(str(dwell).split()[0]):g} s dwell"
+        assert row.loc[name, "stations"] == want, name
+    assert row.loc["metro-fixed-block", "stations"] == "30 s dwell"
+    assert row.loc["bus-driver", "stations"] == "none"
+
+
 def test_gentle_leader_flow_uses_the_exact_worst_case_gap():
     """aF < aE (issue 8): at 20 m/s, TE 1 s, aE 3, aF 2 m/s², L 4.5 m the safe gap is the
     closest approach while both brake, aE·aF·TE²/(2(aE − aF)) = 3 m, so f = 20/(3 + 4.5) veh/s =

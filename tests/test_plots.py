@@ -185,8 +185,8 @@ def test_every_plot_has_plain_axes(platoon, street):
     # the modes keep their names as tick labels
     fig = plot_modes(modes.compare_modes())
     fig.canvas.draw()
-    names = [t.get_text() for t in fig.axes[0].get_yticklabels()]
-    assert names == list(modes.compare_modes()["mode"])
+    names = [t.get_text().split("\n")[0] for t in fig.axes[0].get_yticklabels()]
+    assert names == list(modes.compare_modes()["mode"])  # (and a station's dwell below)
     plt.close(fig)
 
 

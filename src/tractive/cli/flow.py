@@ -36,7 +36,7 @@ MAX_MC = 100_000_000
 enough for a probability of 1e-6 within about 10 %)."""
 
 MODE_COLUMNS = (
-    ("mode", "mode"), ("law", "law"), ("capacity_veh_per_h", "veh/h"),
+    ("mode", "mode"), ("law", "law"), ("stations", "stations"), ("capacity_veh_per_h", "veh/h"),
     ("critical_speed_kmh", "v_crit [km/h]"), ("capacity_full_pax_per_h", "pphpd (full)"),
     ("capacity_occupancy_pax_per_h", "pphpd (occupancy)"),
     ("line_length_per_passenger_m", "m of line per pax"),
@@ -163,7 +163,8 @@ def modes_cmd(
     if as_json:
         emit_json({"modes": records, "plot": str(plot) if plot else None})
         return
-    console.print(frame_table("Theoretical line capacity of modes", records, MODE_COLUMNS))
+    title = "Theoretical line capacity of modes (stations none: an open line without stops)"
+    console.print(frame_table(title, records, MODE_COLUMNS))
     if plot is not None:
         console.print(f"wrote {plot}")
 

@@ -167,12 +167,9 @@ def _report_trip(trip: Any, out: Path | None, as_json: bool, stem: str, allow_mi
             hybrid = trip.vehicle.hybrid is not None
             console.print(_cycle_phase_table(cycle_phases, str(summary["route"]), hybrid))
         if label:
-            console.print(
-                rows_table(
-                    "EPA label (derived 5-cycle, 40 CFR 600.210-08; BEV × 1/0.7)",
-                    labelled_rows(label),
-                )
-            )
+            how = ("battery-electric: unadjusted × 1/0.7" if "label_energy_wall_kwh_per_100km"
+                   in label else "derived 5-cycle equations")  # fmt: skip
+            console.print(rows_table(f"EPA label ({how}, 40 CFR 600.210-08)", labelled_rows(label)))
         for w in written:
             console.print(f"wrote {w}")
     if status != "ok":

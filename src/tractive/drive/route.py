@@ -121,11 +121,6 @@ class Route:
         if sp.size == 0:
             raise ParameterError("stops", "a route needs at least one stop (its end)", w)
         _check_finite("stops", "position", sp, w)
-        if np.any(np.diff(sp) <= 0):
-            i = int(np.argmax(np.diff(sp) <= 0)) + 1
-            raise ParameterError(
-                f"stops[{i}].position", f"stop positions must increase (got {sp[i]} m)", w
-            )
         out = (sp < 0) | (sp > self.length + 1e-9)
         if np.any(out):
             i = int(np.argmax(out))
@@ -133,6 +128,11 @@ class Route:
                 f"stops[{i}].position",
                 f"must be within [0, {self.length:g}] m (got {sp[i]:g} m)",
                 w,
+            )
+        if np.any(np.diff(sp) <= 0):
+            i = int(np.argmax(np.diff(sp) <= 0)) + 1
+            raise ParameterError(
+                f"stops[{i}].position", f"stop positions must increase (got {sp[i]} m)", w
             )
         if abs(sp[-1] - self.length) > 1e-6:
             raise ParameterError(

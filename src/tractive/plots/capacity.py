@@ -216,7 +216,10 @@ def plot_modes(table: pd.DataFrame, path: str | None = None) -> Any:
     ax1.barh(y, table["capacity_veh_per_h"], color="tab:blue")
     ax1.set_xscale("log")
     ax1.set_xlabel("capacity [veh/h]")
-    ax1.set_yticks(y, table["mode"])
+    # the tick says what the figure includes: an open line, or with a station's dwell
+    stations = table["stations"] if "stations" in table else ["none"] * len(table)
+    ticks = [m if st == "none" else f"{m}\n(with {st})" for m, st in zip(table["mode"], stations)]
+    ax1.set_yticks(y, ticks)
     ax1.invert_yaxis()
     ax2.barh(
         y - 0.2,
@@ -247,5 +250,6 @@ def plot_modes(table: pd.DataFrame, path: str | None = None) -> Any:
         if values.size:  # bars start a full decade below the smallest value, labels fit right
             ax.set_xlim(10.0 ** np.floor(np.log10(values.min())), values.max() * 4.0)
         ax.grid(alpha=0.3, axis="x", which="both")
-    fig.suptitle("Theoretical line capacity of transport modes (seed §2.5, §2.7)")
+    fig.suptitle("Theoretical line capacity of transport modes (seed §2.5, §2.7): an open line "
+                 "without stops unless a station dwell is named")  # fmt: skip
     return finish(fig, path)

@@ -43,8 +43,9 @@ def plot_energy_per_km(routes: pd.DataFrame, path: str | Path | None = None) -> 
     ax.set_xlabel("route")
     ax.set_ylabel("energy per km [kWh/km]")
     ax.set_title(
-        "Energy per km by route\n(bar: energy / distance of all its trips; whiskers: "
-        "min-max of the trips over trips and conditions)"
+        "Energy per km by route\n(bar: the route's energy / distance; whiskers: min-max of\n"
+        "the trips' own figures over trips and conditions)",
+        fontsize=10,
     )
     ax.legend(title="vehicle", fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.grid(axis="y", alpha=0.3)

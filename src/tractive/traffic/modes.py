@@ -37,7 +37,10 @@ def compare_modes(names: list[str] | None = None) -> pd.DataFrame:
     For each mode of ``data/modes.toml`` (vehicle preset + spacing law: human driver, on-sight,
     fixed block, CBTC, automated): capacity in veh/h, the critical speed, pphpd at full vehicles
     and at the preset's average occupancy, and the line length each passenger occupies at
-    capacity (space headway / passengers per vehicle).
+    capacity (space headway / passengers per vehicle); ``stations``: whether the figure
+    includes a station's dwell (the rail modes that give one) or is that of an open line
+    without stops (the spacing laws of road vehicles, a bus lane's rather than a bus line's:
+    a line with stops carries far fewer vehicles, limited by its busiest stop).
     """
     from tractive.physics.vehicle import preset
     from tractive.units import parse_quantity
@@ -56,6 +59,7 @@ def compare_modes(names: list[str] | None = None) -> pd.DataFrame:
         ) -> float:
             return parse_quantity(m.get(key, default), unit, f"modes.{n}.{key}")
 
+        dwell = q("dwell_time", "s", 0.0)
         vl = min(veh.line_speed, q("line_speed", "m/s", veh.line_speed))
         length = veh.vehicle_length
         law = m["law"]
@@ -69,7 +73,7 @@ def compare_modes(names: list[str] | None = None) -> pd.DataFrame:
                 sighting_margin=q("sighting_margin", "m", default("sighting_margin")),
                 system_delay=q("system_delay", "s", default("system_delay")),
                 safety_margin=q("safety_margin", "m", default("safety_margin")),
-                dwell_time=q("dwell_time", "s", 0.0),
+                dwell_time=dwell,
                 acceleration=veh.comfort_acceleration,
             )
             cap = rc.capacity
@@ -94,6 +98,9 @@ def compare_modes(names: list[str] | None = None) -> pd.DataFrame:
                 "mode": name,
                 "vehicle": veh.name,
                 "law": note,
+                # what the figure includes: an open line, or a station's dwell (the road modes'
+                # spacing laws have no stops: a bus lane's 1191 veh/h is not a bus line's)
+                "stations": f"{dwell:g} s dwell" if dwell > 0 else "none",
                 "capacity_veh_per_h": cap * 3600.0,
                 "critical_speed_kmh": vcrit * 3.6,
                 "capacity_full_pax_per_h": cap * 3600.0 * full,
