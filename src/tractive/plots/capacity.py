@@ -218,7 +218,10 @@ def plot_modes(table: pd.DataFrame, path: str | None = None) -> Any:
     ax1.set_xlabel("capacity [veh/h]")
     # the tick says what the figure includes: an open line, or with a station's dwell
     stations = table["stations"] if "stations" in table else ["none"] * len(table)
-    ticks = [m if st == "none" else f"{m}\n(with {st})" for m, st in zip(table["mode"], stations)]
+    ticks = [
+        m if st == "none" else f"{m}\n(with {st})"
+        for m, st in zip(table["mode"], stations, strict=True)
+    ]
     ax1.set_yticks(y, ticks)
     ax1.invert_yaxis()
     ax2.barh(
