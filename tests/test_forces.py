@@ -176,3 +176,21 @@ def test_the_acceleration_bands_take_the_full_throttle_limits(vehicle):
         v, ft = float(r["speed_mps"].iloc[i - 1]), float(r["traction_force_n"].iloc[i])
         limit = min(F.traction_limit_parts(veh, v, 0.0, steady=False).values())
         assert ft == pytest.approx(float(limit), rel=0.015)
+
+
+def test_an_equilibrium_without_traction_is_named_coasting():
+    """Found by a new user's trial: a tram on -5 % reached 322 km/h "limited by effort curve",
+    where its effort curve ends at about 71 km/h: the speed is the one at which the resistances
+    alone balance the grade (checked here: Froll + Fair = M·g·sin α there), named so."""
+    import math
+
+    from tractive.physics.forces import COASTING, equilibrium_speed, resistance_parts
+
+    tram = preset("tram")
+    v, limit = equilibrium_speed(tram, -0.05, with_limit=True)
+    assert limit == COASTING
+    froll, fair = resistance_parts(tram, v, -0.05)
+    downhill = tram.total_mass * G * math.sin(math.atan(0.05))
+    assert float(froll + fair) == pytest.approx(downhill, rel=1e-6)
+    assert equilibrium_speed(tram, 0.0, with_limit=True)[1] == "effort curve"
+    assert equilibrium_speed(preset("car"), -0.05, with_limit=True)[1] == "power"

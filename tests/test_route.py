@@ -316,3 +316,12 @@ def test_summary_gives_the_net_change_and_the_climb_and_descent():
     assert s["total_descent_m"] == pytest.approx(-rise[rise < 0].sum(), rel=1e-12)
     assert s["elevation_change_m"] == pytest.approx(s["total_climb_m"] - s["total_descent_m"])
     assert s["total_climb_m"] > 50.0 and "elevation_gain_m" not in s
+
+
+def test_a_negative_stop_position_is_named_as_outside_the_route():
+    """Found by a new user's trial: a stop at -1.6 km said "stop positions must increase";
+    it is outside the route, and the message says so (the order is checked after)."""
+    with pytest.raises(ParameterError, match=r"stops\[1\]\.position: must be within \[0, 3000\] m"):
+        Route.from_dict({"name": "x", "length": "3 km",
+                         "stops": [{"position": "0 m"}, {"position": "-1.6 km"},
+                                   {"position": "3 km"}]})  # fmt: skip

@@ -121,19 +121,14 @@ class Route:
         if sp.size == 0:
             raise ParameterError("stops", "a route needs at least one stop (its end)", w)
         _check_finite("stops", "position", sp, w)
-        out = (sp < 0) | (sp > self.length + 1e-9)
-        if np.any(out):
-            i = int(np.argmax(out))
-            raise ParameterError(
-                f"stops[{i}].position",
-                f"must be within [0, {self.length:g}] m (got {sp[i]:g} m)",
-                w,
-            )
-        if np.any(np.diff(sp) <= 0):
-            i = int(np.argmax(np.diff(sp) <= 0)) + 1
-            raise ParameterError(
-                f"stops[{i}].position", f"stop positions must increase (got {sp[i]} m)", w
-            )
+        # a negative position first (it said "must increase"), then the order, then the end
+        for out, check in ((sp < 0, None), (np.diff(sp, prepend=-np.inf) <= 0, "increase"),
+                           (sp > self.length + 1e-9, None)):  # fmt: skip
+            if np.any(out):
+                i = int(np.argmax(out))
+                why = (f"stop positions must increase (got {sp[i]} m)" if check else
+                       f"must be within [0, {self.length:g}] m (got {sp[i]:g} m)")  # fmt: skip
+                raise ParameterError(f"stops[{i}].position", why, w)
         if abs(sp[-1] - self.length) > 1e-6:
             raise ParameterError(
                 "stops",

@@ -139,6 +139,11 @@ def transmission_efficiency(vehicle: Vehicle, speed: ArrayLike) -> np.ndarray:
     return se[np.clip(i, 0, None)]
 
 
+COASTING = "resistances (coasting downhill)"
+"""The limit of an equilibrium speed where the vehicle has no traction left (an effort curve
+that ends, downhill): the resistances alone balance the grade (before, "effort curve" was
+named at a tram's 322 km/h on -5 %, found by a new user's trial)."""
+
 LIMITS = ("power", "motor force", "effort curve", "adhesion", "battery")
 """The traction limits of :func:`traction_limit_parts`, in the order of its columns."""
 
@@ -400,6 +405,8 @@ def equilibrium_speed(
             if x <= 0
             else "none"
             if not np.isfinite(x)
+            else COASTING
+            if vehicle_traction_force(vehicle, x, gr) <= 0.0
             else binding_limit(vehicle, x, gr)
             for x, gr in zip(out, flat, strict=True)
         ],
