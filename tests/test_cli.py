@@ -320,3 +320,27 @@ def test_an_accepted_trace_miss_says_exit_code_0():
     assert "(accepted by --allow-trace-miss: exit code 0)" in res.stderr
     res = run("cycle", "--vehicle", "urban-bus", "--cycle", "us06")
     assert res.exit_code == 3 and "(exit code 3; --allow-trace-miss accepts it)" in res.stderr
+
+
+@pytest.mark.parametrize(("command", "option", "bare", "quiet"), [
+    (["vmax", "--vehicle", "tram"], "--grade", "0.05", ["5", "5 %", "0", "0.05 %"]),
+    (["forces", "--vehicle", "tram"], "--grades", "0,0.05,5", ["0,5,10", "0,0.05 %"]),
+    (["accel", "--vehicle", "car"], "--grade", "-0.02", ["-2", "-2 %"]),
+])  # fmt: skip
+def test_a_bare_grade_that_looks_like_a_fraction_warns(command, option, bare, quiet, capsys):
+    """Found by a new user's trial: ``--grade 0.05`` ran 0.05 % without a word, where a route
+    file's ``grade = 0.05`` and the API's 0.05 are 5 %; it still runs 0.05 % (the documented
+    rule) and says how it was read; a grade with its unit, 0 or a bare 5 do not warn."""
+    from tractive.cli.entry import main
+
+    def stderr(*argv):
+        with pytest.raises(SystemExit) as info:
+            main(list(argv))
+        assert info.value.code in (0, None)
+        return capsys.readouterr().err
+
+    err = stderr(*command, option, bare)
+    field = option.lstrip("-")
+    assert f"warning: {field}: a bare " in err and "is read as" in err, err
+    for text in quiet:
+        assert "is read as" not in stderr(*command, option, text), text

@@ -92,7 +92,34 @@ def qty(value: Any, unit: str, si: str, field: str, *, allow_inf: bool = False) 
 
     out = parse_quantity(value, si, field, bare_unit=unit, allow_inf=allow_inf)
     _given[field] = (si, given_unit(value, unit))
+    if unit == "percent":
+        _warn_fraction(value, field)
     return out
+
+
+FRACTION_LIKE = 0.15
+"""A bare grade on the command line at most this (and not 0) looks like a fraction: the line
+reads bare grades in %, so ``--grade 0.05`` is 0.05 %, where a route file's ``grade = 0.05``
+and the Python API's 0.05 are 5 % (a new user's trial ran 0.05 % without a word)."""
+
+
+def _warn_fraction(text: Any, field: str) -> None:
+    """Warn (PlausibilityWarning) when a bare grade ``text`` looks like a fraction."""
+    import warnings
+
+    from tractive.errors import PlausibilityWarning
+
+    try:
+        x = float(str(text).strip())
+    except ValueError:
+        return  # with a unit: said what it means
+    if 0.0 < abs(x) <= FRACTION_LIKE:
+        warnings.warn(
+            f"{field}: a bare {x:g} is read as {x:g} % (the command line reads bare grades in %); "
+            f"for {x * 100:g} % write {x * 100:g} or '{x * 100:g} %'",
+            PlausibilityWarning,
+            stacklevel=3,
+        )
 
 
 def optional_qty(value: Any | None, unit: str, si: str, field: str) -> float | None:
@@ -106,6 +133,9 @@ def qty_list(text: str, unit: str, si: str, field: str, max_items: int = 100) ->
 
     out = parse_list(text, si, field, bare_unit=unit, max_items=max_items)
     _given[field] = (si, given_unit(text.split(",")[0], unit))
+    if unit == "percent":
+        for item in text.split(","):
+            _warn_fraction(item, field)
     return out
 
 
