@@ -138,3 +138,16 @@ def test_cli_accel_line_quotes_the_users_units(capsys):
     with pytest.raises(SystemExit):
         main(["accel", "--vehicle", "car", "--to", "100"])
     assert capsys.readouterr().out.startswith("car: 0-100 km/h on 0 % in ")
+
+
+def test_the_band_table_says_it_counts_from_the_standing_start(capsys):
+    """Found by a new user's trial: with a rollout the headline time (9.50 s) and the bands'
+    cumulative time (9.91 s) differed without a word: the bands count from the standing start;
+    the table's title now says so, with the total, which equals the last cumulative time."""
+    run = acceleration_run("car", 60 * 0.44704, rollout=0.3048)
+    with pytest.raises(SystemExit):
+        main(["accel", "--vehicle", "car", "--to", "60mph", "--rollout", "1ft"])
+    out = capsys.readouterr().out
+    total = run.time + run.rollout_time
+    assert f"(from the standing start: {total:.2f} s in all)" in out
+    assert run.bands["cumulative_time_s"].iloc[-1] == pytest.approx(total, abs=0.01)

@@ -87,4 +87,7 @@ def accel(
             else ""
         )
     )
-    console.print(frame_table("Speed bands", bands, BAND_COLUMNS))
+    title = "Speed bands"
+    if run.rollout > 0:  # the bands count from the standing start, the headline after the rollout
+        title += f" (from the standing start: {run.time + run.rollout_time:.2f} s in all)"
+    console.print(frame_table(title, bands, BAND_COLUMNS))
