@@ -394,3 +394,20 @@ def test_a_monte_carlo_passenger_range_draws_each_count_alike():
     assert sorted(share.index) == [10, 11, 12]
     sigma = (1 / 3 * 2 / 3 / 30000) ** 0.5
     assert all(abs(share[k] - 1 / 3) < 5 * sigma for k in (10, 11, 12))
+
+
+def test_report_tables_show_every_varied_condition(tmp_path, capsys):
+    """Found by a new user's trial: two conditions with the same passengers and temperature
+    showed different energies, the aggressiveness that told them apart not shown; the day and
+    battery tables now show every condition column the study varies."""
+    study = tmp_path / "s.toml"
+    study.write_text(
+        'name = "aggr"\nvehicles = ["bev-car"]\nroutes = ["demo-urban"]\ndt = "1 s"\n'
+        "[conditions]\npassengers = [1]\naggressiveness = [0.5, 1.0]\n"
+    )
+    run(open_study(study), tmp_path / "out")
+    with pytest.raises(SystemExit) as exc:
+        main(["study", "report", str(tmp_path / "out"), "--out", str(tmp_path / "rep")])
+    assert exc.value.code == 0
+    out = capsys.readouterr().out
+    assert "aggr. [-]" in out and "pax" in out and "temp." not in out

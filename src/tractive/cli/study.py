@@ -128,16 +128,23 @@ _ROUTE_COLS = (
     ("peak_traction_power_kw", "peak traction [kW]"),
     ("peak_battery_power_kw", "peak battery [kW]"),
 )  # fmt: skip
+_CONDITION_COLS = (
+    ("passengers", "pax"), ("temperature_c", "temp. [°C]"), ("auxiliary_power_w", "aux. [W]"),
+    ("aggressiveness", "aggr. [-]"),
+)  # fmt: skip
+"""The condition columns a day or battery row shows, those the study varies (two conditions
+with the same passengers and temperature differ by another: a new user's trial saw 742 and
+737 kWh for "the same" condition, the aggressiveness not shown)."""
 _DAY_COLS = (
-    ("vehicle", "vehicle"), ("condition", "condition"), ("passengers", "pax"),
-    ("temperature_c", "temp. [°C]"), ("service_id", "service"),
+    ("vehicle", "vehicle"), ("condition", "condition"), *_CONDITION_COLS,
+    ("service_id", "service"),
     ("trips", "trips"), ("blocks", "blocks"),
     ("energy_kwh", "energy [kWh]"), ("wall_energy_kwh", "wall [kWh]"), ("fuel_l", "fuel [L]"),
     ("late_trips", "late trips"),
 )  # fmt: skip
 _BATTERY_COLS = (
-    ("vehicle", "vehicle"), ("condition", "condition"), ("passengers", "pax"),
-    ("temperature_c", "temp. [°C]"), ("usable_energy_kwh", "usable [kWh]"), ("blocks", "blocks"),
+    ("vehicle", "vehicle"), ("condition", "condition"), *_CONDITION_COLS,
+    ("usable_energy_kwh", "usable [kWh]"), ("blocks", "blocks"),
     ("feasible_blocks", "feasible"), ("feasible_share", "share [-]"),
     ("max_draw_kwh_max", "largest block draw [kWh]"),
 )  # fmt: skip
