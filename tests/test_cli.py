@@ -344,3 +344,14 @@ def test_a_bare_grade_that_looks_like_a_fraction_warns(command, option, bare, qu
     assert f"warning: {field}: a bare " in err and "is read as" in err, err
     for text in quiet:
         assert "is read as" not in stderr(*command, option, text), text
+
+
+def test_presets_table_shows_each_description_s_first_sentence():
+    """Found by a new user's trial: every preset's whole description (sources included) made
+    each row 10-20 lines; the table shows the first sentence, ``--json`` the whole."""
+    res = run("presets", "--kind", "vehicles")
+    assert res.exit_code == 0
+    whole = as_json("presets", "--kind", "vehicles")["vehicles"]
+    bus = next(r for r in whole if r["name"] == "electric-bus")
+    assert len(bus["description"]) > 40 and "12 m battery-electric" in res.stdout
+    assert "FASTSim 3.1 vehicle file" not in res.stdout  # a source, not the first sentence

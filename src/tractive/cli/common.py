@@ -439,8 +439,8 @@ def frame_table(
         records = [{header(str(k)): v for k, v in rec.items()} for rec in records]
     table = Table(title=escape(title))
     if records:
-        for col in records[0]:
-            table.add_column(escape(str(col)), overflow="fold")
+        for i, col in enumerate(records[0]):  # the first column names the row: kept whole
+            table.add_column(escape(str(col)), overflow="fold", no_wrap=i == 0)
         for rec in records:
             table.add_row(*(fmt(v) for v in rec.values()))
     return table

@@ -230,8 +230,19 @@ def presets(
     if as_json:
         emit_json(data)
         return
-    for section, rows in data.items():
-        console.print(frame_table(section, rows))
+    for section, rows in data.items():  # the table: each description's first sentence
+        short = [{**r, "description": _first_sentence(r["description"])} if "description" in r
+                 else r for r in rows]  # fmt: skip
+        console.print(frame_table(section, short))
+
+
+def _first_sentence(text: Any) -> str:
+    """The first sentence of a preset's description (the whole one is in ``--json``), without
+    its parenthesised details: a table row of two lines, not twenty."""
+    import re
+
+    first = re.split(r"(?<=[a-z0-9)])[.:;] ", str(text).strip(), maxsplit=1)[0].rstrip(".")
+    return re.sub(r" \([^()]*\)", "", first).strip()
 
 
 @app.command(short_help="Maximum speed on a grade, steepest grade to start on.")
