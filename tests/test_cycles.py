@@ -175,3 +175,15 @@ def test_a_trace_faster_than_540_kmh_is_refused():
 
     with pytest.raises(ParameterError, match=r"speed_mps\[1\]: must be <= 150 m/s"):
         DriveCycle(time=np.array([0.0, 1.0]), speed=np.array([0.0, 500.0]), grade=np.zeros(2))
+
+
+def test_a_trace_followed_exactly_reports_no_deficit_or_shortfall():
+    """Found by an audit of the page: the summary of a trace the car followed showed a largest
+    speed deficit of 1.6e-15 km/h and 9.1e-11 m short of the cycle, roundings shown as values;
+    they are 0 now (trips and batches alike), and a trace that is missed keeps its figures."""
+    s = tv.follow_cycle("car", "wltc", dt=1.0).summary()
+    assert s["max_speed_deficit_kmh"] == 0.0 and s["distance_short_m"] == 0.0
+    row = tv.follow_cycle_many("car", "wltc", passengers=[2]).iloc[0]
+    assert row["max_speed_deficit_kmh"] == 0.0 and row["distance_short_m"] == 0.0
+    missed = tv.follow_cycle("urban-bus", "us06", dt=1.0).summary()
+    assert missed["max_speed_deficit_kmh"] > 30 and missed["distance_short_m"] > 700

@@ -417,3 +417,49 @@ def test_the_page_shows_the_answers_warnings(browser, page_server):
         assert browser.execute_async_script(both, *pair).split("\n") == [
             f"warning: {w}" for w in want
         ]
+
+
+MOVE = """
+const [id, value] = arguments;
+const e = document.getElementById(id);
+e.value = value;
+e.dispatchEvent(new Event("input"));
+"""
+
+
+def test_a_refused_slider_keeps_its_error_and_dims_the_panel(browser, page_server):
+    """Found by an audit of the page: with g > C the signal panel's error went to the tab's box
+    only, the next answer of another panel cleared it, and the panel kept showing its last
+    (other inputs') capacity at full strength. Now the panel holds its own error, its numbers
+    and plot are dimmed (class stale) until its next answer, and other panels leave both."""
+    open_page(browser, page_server, "tab=capacity", "capacity")
+    err = "document.getElementById('cap-signal-error')"
+    browser.execute_script(MOVE, "cap.signal.cycle_length", "40")
+    browser.execute_script(MOVE, "cap.signal.effective_green", "60")
+    msg = wait(browser, f"!{err}.hidden && {err}.textContent")
+    assert "effective_green" in msg and "must be <=" in msg
+    assert msg.count("effective_green:") == 1  # the field named once, not "x: x: ..."
+    stale = "document.getElementById('cap-signal').classList.contains('stale')"
+    assert browser.execute_script(f"return {stale}")
+    browser.execute_async_script(MOVE_AND_WAIT, "cap.bike.width", "2.5")  # another panel answers
+    assert browser.execute_script(f"return !{err}.hidden && {stale}")
+    browser.execute_async_script(MOVE_AND_WAIT, "cap.signal.effective_green", "30")  # g < C again
+    wait(browser, f"{err}.hidden && !{stale}")
+    shown = api(page_server, "/capacity/signal", {"effective_green": "30 s", "cycle_length": "40 s"})
+    assert_shown(browser, "cap-signal", shown, ("capacity_veh_per_h",))
+
+
+def test_a_refused_trip_input_dims_the_results_before_it(browser, page_server):
+    """Found by an audit of the page: a time step of -0.1 s showed its error line, and the
+    summary and plots of the run before stayed at full strength under it. They are now dimmed
+    (the tab's class stale) until the next run that the API answers."""
+    open_page(browser, page_server, "tab=trip", "trip")
+    tab = "document.querySelector('#tab-trip')"
+    assert not browser.execute_script(f"return {tab}.classList.contains('stale')")
+    set_field(browser, "a.dt", "-0.1 s")
+    msg = wait(browser, "[...document.querySelectorAll('#tab-trip .error')].filter(e => "
+               "!e.hidden).map(e => e.textContent).join(' ')")  # fmt: skip
+    assert "dt: must be in [0.0001, 10] s" in msg and "dt: dt:" not in msg
+    wait(browser, f"{tab}.classList.contains('stale') && !{tab}.classList.contains('busy')")
+    set_field(browser, "a.dt", "0.1 s")
+    wait(browser, f"!{tab}.classList.contains('stale') && !{tab}.classList.contains('busy')")

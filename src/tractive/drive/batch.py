@@ -18,7 +18,15 @@ from tractive._progress import terminal_bar
 from tractive.drive.cycle_kernel import cycle_many
 from tractive.drive.cycles import DriveCycle, load_cycle, warn_coarse_step
 from tractive.drive.options import DriverOptions, check_dt
-from tractive.drive.result import STATUSES, Trip, chain_for, kernel_ledger, run_efficiencies
+from tractive.drive.result import (
+    DEFICIT_TOL,
+    STATUSES,
+    Trip,
+    chain_for,
+    kernel_ledger,
+    run_efficiencies,
+    short_of,
+)
 from tractive.drive.route import Route, load_route
 from tractive.drive.route_kernel import route_many
 from tractive.drive.trip import check_initial_speed, follow_cycle, time_out_unfinished
@@ -340,12 +348,12 @@ def batch_table(
             df["max_stop_error_m"] = runs["stop_error"]
         else:
             missed = runs["missed"].astype(int)
-            deficit = np.maximum(runs["deficit"], 0.0)
+            deficit = np.where(runs["deficit"] > DEFICIT_TOL, runs["deficit"], 0.0)
             df["infeasible_samples"] = missed
             df["trace_missed_samples"] = missed
             df["max_speed_deficit_mps"] = deficit
             df["max_speed_deficit_kmh"] = deficit * 3.6
-        df["distance_short_m"] = np.maximum(target_distance - dist, 0.0)
+        df["distance_short_m"] = short_of(target_distance, dist)
         if electric.any():
             per_100 = 100.0 / J_PER_KWH / (dist / 1000.0)
             df["energy_battery_kwh_per_100km"] = np.where(electric, lg.battery_energy * per_100,

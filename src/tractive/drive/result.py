@@ -106,6 +106,21 @@ def kernel_ledger(
     ]  # fmt: skip
 
 
+DEFICIT_TOL = 1e-9
+"""m/s: a speed deficit at most this is a rounding of a trace followed exactly (the page showed
+1.6e-15 km/h as the largest deficit of a trace the car followed; found by an audit)."""
+SHORT_TOL = 1e-9
+"""A shortfall at most this share of the distance is a rounding (9.1e-11 m of WLTC's 23 km)."""
+
+
+def short_of(target: Any, driven: Any) -> Any:
+    """How far ``driven`` (m) falls short of ``target`` (m), >= 0, a rounding (at most
+    :data:`SHORT_TOL` of the target) shown as 0; scalars or arrays (the batches' rows)."""
+    gap = np.maximum(np.asarray(target, dtype=float) - driven, 0.0)
+    out = np.where(gap > SHORT_TOL * np.abs(target), gap, 0.0)
+    return float(out) if np.ndim(out) == 0 else out
+
+
 @dataclass(frozen=True, eq=False)
 class Trip:
     """The result of :func:`simulate` or :func:`follow_cycle`.
@@ -201,17 +216,18 @@ class Trip:
     @property
     def max_speed_deficit(self) -> float:
         """Largest trace speed − vehicle speed at the end of a step, m/s (cycles; 0 when the
-        vehicle never fell behind)."""
-        return max(float(self.run["deficit"][0]), 0.0) if self.kind == "cycle" else 0.0
+        vehicle never fell behind; a rounding below :data:`DEFICIT_TOL` is 0)."""
+        d = float(self.run["deficit"][0]) if self.kind == "cycle" else 0.0
+        return d if d > DEFICIT_TOL else 0.0
 
     @property
     def distance_short(self) -> float:
         """How far short of the route's end (route) or of the trace's distance (cycle) the
-        vehicle ended, m (>= 0)."""
+        vehicle ended, m (>= 0; a rounding below :data:`SHORT_TOL` of the distance is 0)."""
         if self.kind == "route" and self.route is not None:
-            return max(self.route.length - self.distance, 0.0)
+            return short_of(self.route.length, self.distance)
         if self.cycle is not None:
-            return max(self.cycle.distance - self.distance, 0.0)
+            return short_of(self.cycle.distance, self.distance)
         return 0.0
 
     @property

@@ -211,7 +211,10 @@ export class Panel {
     this.numbers = el("div", { class: "cards" });
     this.plot = el("div", { class: "plot", id: `cap-${spec.id}-plot` });
     this.bar = el("div");
-    this.element = el("section", { class: "panel", id: `cap-${spec.id}` }, el("h3", { text: spec.title }),
+    // the panel's own error line: another panel's answer does not clear it, and the numbers and
+    // plot it leaves are dimmed (stale) until this panel's next answer
+    this.error = el("div", { class: "error", hidden: true, id: `cap-${spec.id}-error` });
+    this.element = el("section", { class: "panel", id: `cap-${spec.id}` }, el("h3", { text: spec.title }), this.error,
       el("div", { class: "panel-grid" }, el("div", {}, rows, this.numbers, this.bar), this.plot));
   }
 
@@ -247,16 +250,30 @@ export class Panel {
       if (controller !== this.controller) return;
       const t2 = performance.now();
       this.result = r;
-      showError(this.tab.error, null);
+      this.failed(null);
       await this.draw(r);
       if (controller !== this.controller) return;
       const t3 = performance.now();
       window.tractive.latency.push({ panel: this.spec.id, ms: t3 - t0, api_ms: t2 - t1, draw_ms: t3 - t2 });
       window.dispatchEvent(new CustomEvent("tractive-latency"));
     } catch (e) {
-      if (e.name !== "AbortError") showError(this.tab.error, e);
+      if (e.name !== "AbortError") this.failed(e);
     } finally {
       if (controller === this.controller) this.controller = null;
+    }
+  }
+
+  failed(e) {
+    // This panel's error (null: its answer came): in its own line and the tab's, which only
+    // this panel clears again; the numbers and plot of the answer before are marked stale.
+    showError(this.error, e);
+    this.element.classList.toggle("stale", !!e);
+    if (e) {
+      showError(this.tab.error, e);
+      this.tab.errorOwner = this;
+    } else if (this.tab.errorOwner === this) {
+      showError(this.tab.error, null);
+      this.tab.errorOwner = null;
     }
   }
 

@@ -10,7 +10,12 @@ export class ApiError extends Error {}
 function message(status, data) {
   const d = data && data.detail;
   if (Array.isArray(d)) {
-    return d.map((e) => `${(e.loc || []).filter((x) => x !== "body").join(".")}: ${e.msg}`).join("; ");
+    // the library's messages start with their field already ("dt: must be ..."): not twice
+    return d.map((e) => {
+      const where = (e.loc || []).filter((x) => x !== "body").join(".");
+      const last = String((e.loc || []).at(-1) ?? "");
+      return !where || String(e.msg).startsWith(`${last}:`) || String(e.msg).includes(`${where}:`) ? e.msg : `${where}: ${e.msg}`;
+    }).join("; ");
   }
   return typeof d === "string" ? d : `HTTP ${status}`;
 }
@@ -117,6 +122,7 @@ export function el(tag, attrs = {}, ...children) {
 
 export function fmt(x, digits = 4) {
   if (x === null || x === undefined) return "–";
+  if (typeof x === "boolean") return x ? "yes" : "no";
   if (typeof x !== "number") return String(x);
   if (x === 0) return "0";
   const a = Math.abs(x);
@@ -149,13 +155,16 @@ export function showError(box, err) {
 }
 
 export async function busy(root, box, work) {
-  // Run work() with the tab marked busy; an error is shown in box.
+  // Run work() with the tab marked busy; an error is shown in box, and the results of the
+  // run before are marked stale (dimmed: they are not those of the inputs shown any more).
   showError(box, null);
   root.classList.add("busy");
   try {
     await work();
+    root.classList.remove("stale");
   } catch (e) {
     showError(box, e);
+    root.classList.add("stale");
   } finally {
     root.classList.remove("busy");
   }

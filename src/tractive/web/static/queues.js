@@ -44,6 +44,8 @@ export class QueueTab extends SliderTab {
   async init() {
     this.error = el("div", { class: "error", hidden: true, id: "queues-error" });
     this.panel = new Panel(await withApiDefaults(QUEUE), this);
+    this.panel.element.addEventListener("input", () => this.clearStaleCheck());
+    this.panel.element.addEventListener("change", () => this.clearStaleCheck());
     this.mc = el("div", { id: "queue-mc" });
     const button = el("button", { type: "button", id: "queue-mc-run", text: "Monte Carlo check (200,000 red periods)", onclick: () => this.monteCarlo() });
     this.root.append(
@@ -54,11 +56,23 @@ export class QueueTab extends SliderTab {
 
   async monteCarlo() {
     try {
-      const r = await api("/queue", { ...this.panel.body(), monte_carlo: 200000, seed: 1 });
+      const body = this.panel.body();
+      const r = await api("/queue", { ...body, monte_carlo: 200000, seed: 1 });
       const m = r.monte_carlo;
-      this.mc.replaceChildren(el("table", { class: "data" }, el("tbody", {},
-        Object.entries(m).map(([k, v]) => el("tr", {}, el("td", { text: k.replaceAll("_", " ") }), el("td", { class: "num", text: fmt(v, 4) }))))));
+      const names = { probability: "P(n > NB), simulated", lower: "99 % range, low", upper: "99 % range, high", cycles: "red periods" };
+      // the inputs it was run for: a check of other sliders than the ones shown is cleared
+      this.mcFor = JSON.stringify(body);
+      this.mc.replaceChildren(el("p", { text: `Monte Carlo check of λ = ${fmt(r.flow_veh_per_h)} veh/h, TR = ${fmt(r.red_time_s)} s, NB = ${r.buffer_vehicles} veh (analytic ${fmt(r.overflow_probability, 4)}):` }),
+        el("table", { class: "data" }, el("tbody", {},
+          Object.entries(m).map(([k, v]) => el("tr", {}, el("td", { text: names[k] || k.replaceAll("_", " ") }), el("td", { class: "num", text: fmt(v, 4) }))))));
     } catch (e) { showError(this.error, e); }
+  }
+
+  clearStaleCheck() {
+    if (this.mcFor && this.mcFor !== JSON.stringify(this.panel.body())) {
+      this.mc.replaceChildren();
+      this.mcFor = null;
+    }
   }
 
   run() {
