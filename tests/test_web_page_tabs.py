@@ -445,7 +445,8 @@ def test_a_refused_slider_keeps_its_error_and_dims_the_panel(browser, page_serve
     assert browser.execute_script(f"return !{err}.hidden && {stale}")
     browser.execute_async_script(MOVE_AND_WAIT, "cap.signal.effective_green", "30")  # g < C again
     wait(browser, f"{err}.hidden && !{stale}")
-    shown = api(page_server, "/capacity/signal", {"effective_green": "30 s", "cycle_length": "40 s"})
+    body = {"effective_green": "30 s", "cycle_length": "40 s"}
+    shown = api(page_server, "/capacity/signal", body)
     assert_shown(browser, "cap-signal", shown, ("capacity_veh_per_h",))
 
 
