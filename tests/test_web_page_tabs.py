@@ -464,3 +464,15 @@ def test_a_refused_trip_input_dims_the_results_before_it(browser, page_server):
     wait(browser, f"{tab}.classList.contains('stale') && !{tab}.classList.contains('busy')")
     set_field(browser, "a.dt", "0.1 s")
     wait(browser, f"!{tab}.classList.contains('stale') && !{tab}.classList.contains('busy')")
+
+
+def test_the_force_diagram_names_the_equilibria_it_cannot_draw(browser, page_server):
+    """Found by an audit of the page: the bus's 0 % equilibrium (128 km/h, beyond the drawn
+    speeds) was dropped from the force diagram without a word; the title now names it."""
+    import re
+
+    open_page(browser, page_server, "tab=trip", "trip")
+    title = wait(browser, "document.getElementById('trip-forces').layout?.title?.text")
+    found = re.search(r"equilibria not drawn: 0 %: ([\d.]+) km/h, off the axis", title)
+    drawn = browser.execute_script("return document.getElementById('trip-forces').data[0].x")
+    assert found and float(found.group(1)) > max(drawn), title  # beyond the drawn speeds

@@ -342,15 +342,18 @@ export class CapacityTab extends SliderTab {
 
   async drawModes() {
     const rows = (await api("/modes")).modes;
-    const y = rows.map((r) => r.mode);
+    // the mode, and the station dwell its figure includes (none: an open line without stops)
+    const y = rows.map((r) => (r.stations && r.stations !== "none" ? `${r.mode} (with ${r.stations})` : r.mode));
+    // log axes: a bar's length is not proportional to its value, so each bar carries it
+    const labelled = (x) => ({ x, text: x.map((v) => fmt(v, 3)), textposition: "outside", cliponaxis: false });
     await plot(this.modes, [
-      { y, x: rows.map((r) => r.capacity_veh_per_h), type: "bar", orientation: "h", name: "vehicles per hour", marker: { color: "#1f77b4" } },
-      { y, x: rows.map((r) => r.capacity_full_pax_per_h), type: "bar", orientation: "h", name: "passengers per hour, full vehicles", xaxis: "x2", marker: { color: "#ff7f0e" } },
-      { y, x: rows.map((r) => r.capacity_occupancy_pax_per_h), type: "bar", orientation: "h", name: "passengers per hour, average occupancy", xaxis: "x2", marker: { color: "#2ca02c" } },
+      { y, ...labelled(rows.map((r) => r.capacity_veh_per_h)), type: "bar", orientation: "h", name: "vehicles per hour", marker: { color: "#1f77b4" } },
+      { y, ...labelled(rows.map((r) => r.capacity_full_pax_per_h)), type: "bar", orientation: "h", name: "passengers per hour, full vehicles", xaxis: "x2", marker: { color: "#ff7f0e" } },
+      { y, ...labelled(rows.map((r) => r.capacity_occupancy_pax_per_h)), type: "bar", orientation: "h", name: "passengers per hour, average occupancy", xaxis: "x2", marker: { color: "#2ca02c" } },
     ], {
-      title: { text: "Theoretical line capacity of modes (per lane or track and direction)" }, barmode: "group", height: 520,
+      title: { text: "Theoretical line capacity of modes (per lane or track and direction)<br><sub>an open line without stops unless a station dwell is named</sub>" }, barmode: "group", height: 560,
       xaxis: axis("capacity [veh/h]", { type: "log", dtick: 1, domain: [0, 0.45] }), xaxis2: axis("capacity [passengers/h]", { type: "log", dtick: 1, domain: [0.55, 1], anchor: "y" }),
-      yaxis: axis("", { autorange: "reversed" }), margin: { l: 130, r: 20, t: 50, b: 60 },
+      yaxis: axis("", { autorange: "reversed" }), margin: { l: 220, r: 60, t: 50, b: 60 },
     });
     this.modesTable.replaceChildren(downloads({ name: "modes", table: () => columnsOf(rows), plots: [[this.modes, "modes"]] }));
   }

@@ -287,8 +287,15 @@ export class TripTab extends Tab {
         marker: { color: "#d62728", size: 8 },
       });
     }
+    // equilibria beyond the drawn speeds (above the line speed, or none) are named in the title
+    // rather than dropped without a word
+    const beyond = Object.entries(R).flatMap(([n, r]) => r.forces.equilibria
+      .filter((e) => !(e.feasible && e.equilibrium_speed_kmh !== null && e.equilibrium_speed_kmh <= r.forces.curves[0].speed_kmh.at(-1)))
+      .map((e) => `${(e.grade_fraction * 100).toPrecision(3) * 1} %${Object.keys(R).length > 1 ? ` (${n})` : ""}: ${
+        !e.feasible ? "cannot climb" : e.equilibrium_speed_kmh === null ? "none" : `${e.equilibrium_speed_kmh.toFixed(1)} km/h, off the axis`}`));
+    const note = beyond.length ? `<br><sub>equilibria not drawn: ${beyond.join("; ")}</sub>` : "";
     return plot(this.plots.forces, traces, {
-      title: { text: `Force diagram (seed Fig. 2.3): ${Object.keys(R).map((n) => R[n].forces.vehicle).join(" vs ")}` },
+      title: { text: `Force diagram (seed Fig. 2.3): ${Object.keys(R).map((n) => R[n].forces.vehicle).join(" vs ")}${note}` },
       xaxis: axis("speed v [km/h]", { rangemode: "tozero" }), yaxis: axis("force [kN]", { rangemode: "tozero" }), height: 460,
     });
   }
