@@ -388,7 +388,10 @@ def test_microsim_tab(browser, page_server):
     flows = browser.execute_script("return document.getElementById('sim-detectors').data[0].y")
     first = [d["flow_veh_per_h"] for d in lib["result"]["detectors"]
              if d["detector_position_m"] == layout["detectors_m"][0]]  # fmt: skip
-    assert flows == first
+    # each interval's step, the last one drawn to its end too (it had no width: an audit)
+    assert flows == [*first, first[-1]]
+    x = browser.execute_script("return document.getElementById('sim-detectors').data[0].x")
+    assert x[-1] == min(x[-2] + layout["interval_s"], layout["duration_s"])
     assert "sim.run=1" in browser.current_url
     screenshot(browser, "microsim")
 
@@ -476,3 +479,18 @@ def test_the_force_diagram_names_the_equilibria_it_cannot_draw(browser, page_ser
     found = re.search(r"equilibria not drawn: 0 %: ([\d.]+) km/h, off the axis", title)
     drawn = browser.execute_script("return document.getElementById('trip-forces').data[0].x")
     assert found and float(found.group(1)) > max(drawn), title  # beyond the drawn speeds
+
+
+def test_the_sliders_of_the_other_signalling_are_disabled(browser, page_server):
+    """Found by an audit of the page: with moving block the fixed-block sliders (aspects,
+    sighting margin) stayed active though not sent, so moving them changed nothing; they are
+    disabled now, and the CBTC ones with fixed block."""
+    open_page(browser, page_server, "tab=capacity&cap.rail.signalling=moving-block", "capacity")
+    off = "return ['aspects', 'sighting_margin', 'system_delay', 'safety_margin'].map(k => " \
+          "document.getElementById('cap.rail.' + k).disabled)"
+    wait(browser, "document.getElementById('cap.rail.aspects').disabled")
+    assert browser.execute_script(off) == [True, True, False, False]
+    browser.execute_script("const e = document.getElementById('cap.rail.signalling'); "
+                           "e.value = 'fixed-block'; e.dispatchEvent(new Event('change'));")  # fmt: skip
+    wait(browser, "!document.getElementById('cap.rail.aspects').disabled")
+    assert browser.execute_script(off) == [False, False, True, True]

@@ -103,10 +103,11 @@ const PANELS = [
       ["train_capacity", "passengers per train", "", 0, 3000, 50, null],
     ],
     selects: [["signalling", "signalling", ["fixed-block", "moving-block"]]],
-    // the sliders of the other signalling are not sent: the API refuses them (they would be
-    // ignored without a word)
+    // the sliders of the other signalling are not sent (the API refuses them: they would be
+    // ignored without a word) and are shown disabled
+    unused: (v) => (v.signalling === "fixed-block" ? ["system_delay", "safety_margin"] : ["aspects", "sighting_margin"]),
     body(v) {
-      const other = v.signalling === "fixed-block" ? ["system_delay", "safety_margin"] : ["aspects", "sighting_margin"];
+      const other = this.unused(v);
       return Object.fromEntries(Object.entries(v).filter(([k]) => !other.includes(k)));
     },
     numbers: [["capacity_trains_per_h", "capacity", "trains/h"], ["headway_s", "headway", "s"], ["limited_by", "limited by", ""],
@@ -235,9 +236,18 @@ export class Panel {
     return this.spec.body ? this.spec.body(v) : v;
   }
 
+  disableUnused() {
+    // A slider the panel's other choices leave unused (a fixed-block option with moving block)
+    // is disabled: moving it would change nothing.
+    if (!this.spec.unused) return;
+    const off = this.spec.unused(this.values());
+    for (const [k] of this.spec.sliders) this.inputs[k].disabled = off.includes(k);
+  }
+
   request(t0 = performance.now()) {
     // The latest move wins: a request still out for an older one is aborted (its answer would
     // be stale), so a move waits for its own answer only.
+    this.disableUnused();
     if (this.controller) this.controller.abort();
     this.controller = new AbortController();
     this.send(t0, this.controller);

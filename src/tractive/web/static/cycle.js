@@ -64,7 +64,7 @@ export class CycleTab extends Tab {
       await this.run();
     }));
     const opts = el("fieldset", {}, el("legend", { text: "Drive cycle" }),
-      el("label", { class: "field" }, el("span", { class: "name", text: "cycle" }), this.cycle, el("span")),
+      el("label", { class: "field wide" }, el("span", { class: "name", text: "cycle" }), this.cycle),
       el("label", { class: "upload", text: "upload cycle CSV (time_s,speed_mps[,grade]) " }, this.file),
       OPTIONS.map((k) => field(`c.${k}`, props[k], get(`c.${k}`, props[k].default), (v) => {
         set(`c.${k}`, String(v), String(props[k].default)); change();

@@ -181,7 +181,9 @@ export class MicrosimTab extends Tab {
     const at = [...new Set(det.map((d) => d.detector_position_m))];
     const traces = at.map((pos, i) => {
       const rows = det.filter((d) => d.detector_position_m === pos);
-      return { x: rows.map((d) => d.interval_start_s), y: rows.map((d) => d.flow_veh_per_h), name: `detector at ${fmt(pos)} m`, type: "scatter", mode: "lines", line: { shape: "hv", width: 1.6, dash: ["solid", "dash", "dot", "dashdot"][i % 4] } };
+      // a step per interval, the last one drawn to the end of the run (its own width) too
+      const end = Math.min(rows.at(-1).interval_start_s + this.layout.interval_s, this.layout.duration_s);
+      return { x: [...rows.map((d) => d.interval_start_s), end], y: [...rows.map((d) => d.flow_veh_per_h), rows.at(-1).flow_veh_per_h], name: `detector at ${fmt(pos)} m`, type: "scatter", mode: "lines", line: { shape: "hv", width: 1.6, dash: ["solid", "dash", "dot", "dashdot"][i % 4] } };
     });
     return plot(this.plots.detectors, traces, {
       title: { text: `Detector flows per interval (${fmt(this.layout.interval_s)} s)` },
