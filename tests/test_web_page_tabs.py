@@ -486,11 +486,13 @@ def test_the_sliders_of_the_other_signalling_are_disabled(browser, page_server):
     sighting margin) stayed active though not sent, so moving them changed nothing; they are
     disabled now, and the CBTC ones with fixed block."""
     open_page(browser, page_server, "tab=capacity&cap.rail.signalling=moving-block", "capacity")
-    off = "return ['aspects', 'sighting_margin', 'system_delay', 'safety_margin'].map(k => " \
-          "document.getElementById('cap.rail.' + k).disabled)"
+    off = (
+        "return ['aspects', 'sighting_margin', 'system_delay', 'safety_margin'].map(k => "
+        "document.getElementById('cap.rail.' + k).disabled)"
+    )
     wait(browser, "document.getElementById('cap.rail.aspects').disabled")
     assert browser.execute_script(off) == [True, True, False, False]
-    browser.execute_script("const e = document.getElementById('cap.rail.signalling'); "
-                           "e.value = 'fixed-block'; e.dispatchEvent(new Event('change'));")  # fmt: skip
+    pick = "const e = document.getElementById('cap.rail.signalling'); e.value = 'fixed-block';"
+    browser.execute_script(pick + " e.dispatchEvent(new Event('change'));")
     wait(browser, "!document.getElementById('cap.rail.aspects').disabled")
     assert browser.execute_script(off) == [False, False, True, True]
