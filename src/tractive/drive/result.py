@@ -106,16 +106,12 @@ def kernel_ledger(
     ]  # fmt: skip
 
 
-DEFICIT_TOL = 1e-9
-"""m/s: a speed deficit at most this is a rounding of a trace followed exactly (the page showed
-1.6e-15 km/h as the largest deficit of a trace the car followed; found by an audit)."""
-SHORT_TOL = 1e-9
-"""A shortfall at most this share of the distance is a rounding (9.1e-11 m of WLTC's 23 km)."""
+DEFICIT_TOL, SHORT_TOL = 1e-9, 1e-9
+"""m/s, share of the distance: a smaller deficit or shortfall is a rounding, shown as 0."""
 
 
 def short_of(target: Any, driven: Any) -> Any:
-    """How far ``driven`` (m) falls short of ``target`` (m), >= 0, a rounding (at most
-    :data:`SHORT_TOL` of the target) shown as 0; scalars or arrays (the batches' rows)."""
+    """How far ``driven`` falls short of ``target`` (m, >= 0; a rounding is 0), scalar or array."""
     gap = np.maximum(np.asarray(target, dtype=float) - driven, 0.0)
     out = np.where(gap > SHORT_TOL * np.abs(target), gap, 0.0)
     return float(out) if np.ndim(out) == 0 else out
@@ -215,20 +211,17 @@ class Trip:
 
     @property
     def max_speed_deficit(self) -> float:
-        """Largest trace speed − vehicle speed at the end of a step, m/s (cycles; 0 when the
-        vehicle never fell behind; a rounding below :data:`DEFICIT_TOL` is 0)."""
+        """Largest trace speed − vehicle speed at a step's end, m/s (cycles; else, or a
+        rounding below :data:`DEFICIT_TOL`, 0)."""
         d = float(self.run["deficit"][0]) if self.kind == "cycle" else 0.0
         return d if d > DEFICIT_TOL else 0.0
 
     @property
     def distance_short(self) -> float:
-        """How far short of the route's end (route) or of the trace's distance (cycle) the
-        vehicle ended, m (>= 0; a rounding below :data:`SHORT_TOL` of the distance is 0)."""
-        if self.kind == "route" and self.route is not None:
-            return short_of(self.route.length, self.distance)
-        if self.cycle is not None:
-            return short_of(self.cycle.distance, self.distance)
-        return 0.0
+        """How far short of the route's end or the trace's distance the vehicle ended, m."""
+        target = self.route.length if self.kind == "route" and self.route is not None else (
+            self.cycle.distance if self.cycle is not None else self.distance)  # fmt: skip
+        return float(short_of(target, self.distance))
 
     @property
     def electric(self) -> bool:
@@ -483,13 +476,9 @@ class Trip:
         return df
 
     def write(self, directory: str, stem: str = "trip") -> list[str]:
-        """Write the time series as CSV and Parquet (``<stem>.csv``, ``<stem>.parquet``), the
-        summary as JSON (``<stem>_summary.json``), the driving phases accelerate ... dwell
-        (``<stem>_driving_phases.csv``, :meth:`phase_table`) and, for a test cycle with
-        phases, the test's phases (``<stem>_cycle_phases.csv``, :meth:`cycle_phase_table`);
-        returns the paths. (Before, the driving phases were ``<stem>_phases.csv``: for a cycle
-        ``cycle_phases.csv``, read as the test's phases, which no file held; found by an
-        audit.)"""
+        """Write the time series (``<stem>.csv``, ``.parquet``), the summary (``_summary.json``),
+        the driving phases (``_driving_phases.csv``) and a test cycle's phases
+        (``_cycle_phases.csv``); returns the paths."""
         import json
         from pathlib import Path
 
