@@ -336,7 +336,7 @@ def battery_table(blocks: pd.DataFrame, usable_kwh: Mapping[str, float]) -> pd.D
 def study_of_store(out: str | Path) -> Study | None:
     """The study a store was run from, when its manifest records it (``spec``, ``folder``)
     and the inputs still give the store's fingerprint; else None."""
-    man = json.loads((Path(out) / MANIFEST).read_text(encoding="utf-8"))
+    man = _manifest(out)
     if "spec" not in man or "folder" not in man:
         return None
     try:
@@ -346,12 +346,17 @@ def study_of_store(out: str | Path) -> Study | None:
     return study if study.fingerprint == man.get("fingerprint") else None
 
 
-def _partial(out: str | Path, rows: int) -> str | None:
+def _manifest(out: str | Path) -> dict[str, Any]:
+    """The store's manifest (:data:`~tractive.study.store.MANIFEST`), read once per report."""
+    data: dict[str, Any] = json.loads((Path(out) / MANIFEST).read_text(encoding="utf-8"))
+    return data
+
+
+def _partial(man: dict[str, Any], rows: int) -> str | None:
     """A note when the store holds fewer rows than its study's simulations (a run stopped or
     still going, ``max_chunks``): its sums, blocks and battery check cover the rows present
     only, and a block with trips in the missing chunks looks shorter, so feasible (before, the
     report said nothing; found by an audit)."""
-    man = json.loads((Path(out) / MANIFEST).read_text(encoding="utf-8"))
     total = man.get("simulations")
     if not isinstance(total, int) or rows >= total:
         return None
@@ -362,17 +367,15 @@ def _partial(out: str | Path, rows: int) -> str | None:
     )
 
 
-def _service_date(out: str | Path) -> str | None:
+def _service_date(man: dict[str, Any]) -> str | None:
     """The study's ``feed.service_date`` (ISO text) from the store's manifest, or None."""
-    man = json.loads((Path(out) / MANIFEST).read_text(encoding="utf-8"))
     date = ((man.get("spec") or {}).get("feed") or {}).get("service_date")
     return None if date is None else str(date)
 
 
-def _vehicles(names: list[str], notes: list[str], out: str | Path) -> dict[str, Vehicle]:
+def _vehicles(names: list[str], notes: list[str], man: dict[str, Any]) -> dict[str, Vehicle]:
     """The vehicles of the rows, by name; files relative to the study file's folder (the
     manifest's ``folder``), as the run loaded them."""
-    man = json.loads((Path(out) / MANIFEST).read_text(encoding="utf-8"))
     folder = Path(man["folder"]) if man.get("folder") else None
     found = {}
     for name in names:
@@ -400,10 +403,11 @@ def network_report(
     if rows.empty:
         raise ParameterError("dir", f"{out} holds no results yet (run the study first)")
     notes: list[str] = []
-    partial = _partial(out, len(rows))
+    man = _manifest(out)
+    partial = _partial(man, len(rows))
     if partial:
         notes.append(partial)
-    vehicles = _vehicles(sorted(rows["vehicle"].unique()), notes, out)
+    vehicles = _vehicles(sorted(rows["vehicle"].unique()), notes, man)
     trips = trip_table(rows, late, vehicles)
     fmt = store_format(out)
     if fmt != FORMAT:
@@ -411,7 +415,7 @@ def network_report(
             f"peak power: the store has rows of format {fmt}, without it (this version "
             f"writes format {FORMAT}); run the study into a new folder"
         )
-    date = _service_date(out)
+    date = _service_date(man)
     blocks = block_table(trips, one_day=date is not None)
     n_bad = int(_not_ok(trips).sum())
     if n_bad:
