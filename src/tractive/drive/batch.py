@@ -30,6 +30,7 @@ from tractive.drive.result import (
 from tractive.drive.route import Route, load_route
 from tractive.drive.route_kernel import route_many
 from tractive.drive.trip import check_initial_speed, follow_cycle, time_out_unfinished
+from tractive.drive.trip_columns import NO_PLUG
 from tractive.errors import ParameterError
 from tractive.physics import records as R
 from tractive.physics.adhesion import ADHESION_KEYS
@@ -369,10 +370,10 @@ def batch_table(
 
 
 def _no_plug(df: pd.DataFrame, hybrid: np.ndarray) -> None:
-    """A hybrid has no plug: no wall energy, no charger, as :meth:`Trip.summary` leaves them
-    out (NaN in its rows, which held its net battery change over the charger: -0.06 kWh on
-    demo-urban)."""
+    """A hybrid's rows have no :data:`~tractive.drive.trip_columns.NO_PLUG` figures, as
+    :meth:`Trip.summary` leaves them out (NaN; they held its net battery change over the
+    charger: -0.06 kWh on demo-urban)."""
     if hybrid.any():
-        for key in ("wall_energy_kwh", "charger_loss_energy_kwh", "energy_wall_kwh_per_100km"):
+        for key in NO_PLUG:
             if key in df:
                 df[key] = np.where(hybrid, np.nan, df[key])

@@ -74,11 +74,8 @@ def label_applies(trip: Trip) -> bool:
     if trip.head_wind != 0.0:
         return False
     ref = cycle_preset(cyc.name.lower())
-    return (
-        cyc.time.shape == ref.time.shape
-        and bool(np.array_equal(cyc.time, ref.time) and np.array_equal(cyc.speed, ref.speed))
-        and not np.any(cyc.grade)
-    )
+    same = np.array_equal(cyc.time, ref.time) and np.array_equal(cyc.speed, ref.speed)
+    return bool(same and not np.any(cyc.grade))
 
 
 def loss_report(source: float, terms: list[tuple[str, float]]) -> dict[str, Any]:

@@ -368,7 +368,7 @@ class Trip:
             out["soc_initial"] = self.initial_soc
             out["soc_final"] = self.final_soc
         if self.vehicle.hybrid is not None:  # no plug: no energy from the wall, no charger
-            for key in ("wall_energy_kwh", "charger_loss_energy_kwh", "energy_wall_kwh_per_100km"):
+            for key in C.NO_PLUG:
                 out.pop(key, None)
         return out
 

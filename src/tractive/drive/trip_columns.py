@@ -146,3 +146,7 @@ _COLUMN: dict[str, Callable[[Any], np.ndarray]] = {
 }
 """How each column of :func:`columns` is computed (the time series of seed §2.3-2.4:
 forces N, powers W, cumulative works J = Σ F·Δs, energies of powers J = Σ P·Δt)."""
+
+NO_PLUG = ("wall_energy_kwh", "charger_loss_energy_kwh", "energy_wall_kwh_per_100km")
+"""The summary keys a hybrid has not (no plug: no energy from the wall, no charger), left out
+of :meth:`Trip.summary` and NaN in a batch's rows."""

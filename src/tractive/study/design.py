@@ -26,7 +26,7 @@ from tractive.drive.route import Route, load_route
 from tractive.errors import ParameterError
 from tractive.gtfs import GtfsTrip, ImportOptions, load_feed
 from tractive.gtfs.dem import read_dem
-from tractive.physics.vehicle import load_vehicle
+from tractive.physics.vehicle import Vehicle, load_vehicle
 from tractive.study.schema import StudyFile, Uniform
 
 CONDITION_KEYS = ("passengers", "auxiliary_power", "aggressiveness", "temperature")
@@ -215,20 +215,23 @@ def load_study(spec: StudyFile, folder: Path) -> Study:
     dt_checked(spec.dt)
     cond = conditions_table(spec)
     varied = varied_columns(cond)
+    vehicles = []
     for name in spec.vehicles:  # a bad condition is refused before any run
         try:
-            check_variations(load_vehicle(vehicle_path(folder, name)), varied)  # as the run
+            vehicles.append(load_vehicle(vehicle_path(folder, name)))  # as the run loads it
+            check_variations(vehicles[-1], varied)
         except ParameterError as exc:
             field = f"conditions.{exc.field}" if exc.field in varied else exc.field
             raise ParameterError(field, f"{exc.message} (vehicle {name})") from None
     chunks = _chunks(trips, spec, len(cond))
-    fingerprint = _fingerprint(spec, trips, cond, folder)
+    fingerprint = _fingerprint(spec, trips, cond, vehicles)
     return Study(spec, tuple(trips), cond, chunks, problems, fingerprint, folder.resolve())
 
 
 def vehicle_path(folder: Path | None, name: str) -> str:
-    """:meth:`Study.vehicle_path` for a study file in ``folder`` (None: the current one)."""
-    return name if folder is None or Path(name).suffix != ".toml" else str(folder / name)
+    """:meth:`Study.vehicle_path` for a study file in ``folder`` (None: the current one): a
+    file relative to it, as :func:`_local` reads the route files."""
+    return name if folder is None else _local(folder, name)
 
 
 def _read_elev(path: Path):  # type: ignore[no-untyped-def]
@@ -261,7 +264,7 @@ def _chunks(trips: list[GtfsTrip | Route], spec: StudyFile, n_cond: int) -> tupl
 
 
 def _fingerprint(
-    spec: StudyFile, trips: list[GtfsTrip | Route], cond: pd.DataFrame, folder: Path
+    spec: StudyFile, trips: list[GtfsTrip | Route], cond: pd.DataFrame, vehicles: list[Vehicle]
 ) -> str:
     """A hash of what the results depend on: the study, the trips (their ids, schedule and
     whole route: length, stops, dwells, grades, limits, curves, each with its positions), the
@@ -285,7 +288,7 @@ def _fingerprint(
         for a in (r.stop_positions, r.dwell_times, r.grade_positions, r.grades,
                   r.limit_positions, r.speed_limits, r.curve_positions, r.curve_radii):  # fmt: skip
             h.update(np.ascontiguousarray(a, dtype=float).tobytes())
-    for name in spec.vehicles:
-        h.update(load_vehicle(vehicle_path(folder, name)).to_toml().encode())
+    for vehicle in vehicles:
+        h.update(vehicle.to_toml().encode())
     h.update(pd.util.hash_pandas_object(cond, index=False).to_numpy().tobytes())
     return h.hexdigest()[:16]
