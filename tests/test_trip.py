@@ -109,6 +109,22 @@ def test_phase_totals_sum_to_trip_totals(demo: T.Trip) -> None:
     assert ph.set_index("phase").loc["brake", "traction_energy_kwh"] >= 0.0
 
 
+@pytest.mark.parametrize("route", ["demo-urban", "regional-line", "tram-line"])
+def test_route_steps_slowing_under_the_brakes_are_braking(route: str) -> None:
+    """Reference: the seed's driving phases (§2.3.3): braking is the phase in which the brakes
+    act and the vehicle slows; maintaining holds dv/dt = 0 with FT = FR + Fgrav (a negative FT,
+    the brakes, on a downhill). Found by a review: the jerk-limited release of the brakes before
+    a higher limit was labelled cruise (regional-line: 0.95 kWh of braking work in its cruise
+    row, now 0), so every step that slows with a brake force is braking, in every phase row."""
+    vehicle = {"demo-urban": "electric-bus", "regional-line": "regional-train",
+               "tram-line": "tram"}[route]  # fmt: skip
+    df = T.simulate(vehicle, route, dt=0.5).to_pandas()
+    braking = df["brake_force_n"] + df["electric_brake_force_n"] > 0.0
+    slowing = df["speed_mps"].diff() < 0.0
+    assert (df["phase"][braking & slowing] == "brake").all()
+    assert (braking & slowing).any()
+
+
 def test_kinetic_energy_is_zero_at_the_end_and_balance_closes(demo: T.Trip) -> None:
     """Reference: seed §2.4.3 — start and end at rest, so ΔWK = 0 and
     WT = WP + WR + WB (+ electric braking) (§2.4.2)."""

@@ -12,6 +12,7 @@ from __future__ import annotations
 from tractive.physics.records import (
     OVERSPEED_TOL,
     PH_ACCEL,
+    PH_BRAKE,
     PH_COAST,
     PH_CRUISE,
     SOC_FLOOR,
@@ -240,8 +241,12 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
             stallpos = s
             done = True
             break
-        if phase == PH_ACCEL and ft <= 0.0 and fb + feb > 0.0:
-            phase = PH_CRUISE
+        # a step's phase is the seed's (§2.3.3): the brakes acting while the vehicle slows is
+        # braking, whatever the command (the jerk-limited release of the brakes before a
+        # higher limit or a cruise); brakes holding the speed on a downhill (or easing it up)
+        # is the maintaining (cruise) phase with FT = FR + Fgrav < 0
+        if fb + feb > 0.0 and (phase == PH_ACCEL or phase == PH_CRUISE):
+            phase = PH_BRAKE if v1 < v else PH_CRUISE
         if phase == PH_CRUISE and ft == 0.0 and fb + feb == 0.0 and v1 < v:
             phase = PH_COAST
         a = (v1 - v) * inv_dt if dtu == dt else (v1 - v) / dtu
