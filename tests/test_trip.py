@@ -115,7 +115,8 @@ def test_route_steps_slowing_under_the_brakes_are_braking(route: str) -> None:
     act and the vehicle slows; maintaining holds dv/dt = 0 with FT = FR + Fgrav (a negative FT,
     the brakes, on a downhill). Found by a review: the jerk-limited release of the brakes before
     a higher limit was labelled cruise (regional-line: 0.95 kWh of braking work in its cruise
-    row, now 0), so every step that slows with a brake force is braking, in every phase row."""
+    row, now 0), and the jerk-limited end of the traction before a brake curve was labelled
+    brake (tram-line: 17 steps at dt 0.1 s, 14 of them speeding up under traction)."""
     vehicle = {"demo-urban": "electric-bus", "regional-line": "regional-train",
                "tram-line": "tram"}[route]  # fmt: skip
     df = T.simulate(vehicle, route, dt=0.5).to_pandas()
@@ -123,6 +124,9 @@ def test_route_steps_slowing_under_the_brakes_are_braking(route: str) -> None:
     slowing = df["speed_mps"].diff() < 0.0
     assert (df["phase"][braking & slowing] == "brake").all()
     assert (braking & slowing).any()
+    # and a braking step has a brake force: the end of the traction ramp before it is not
+    in_brake = df["phase"] == "brake"
+    assert (braking | (df["speed_mps"] == 0.0))[in_brake].all()
 
 
 def test_kinetic_energy_is_zero_at_the_end_and_balance_closes(demo: T.Trip) -> None:

@@ -241,12 +241,18 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
             stallpos = s
             done = True
             break
-        # a step's phase is the seed's (§2.3.3): the brakes acting while the vehicle slows is
-        # braking, whatever the command (the jerk-limited release of the brakes before a
-        # higher limit or a cruise); brakes holding the speed on a downhill (or easing it up)
-        # is the maintaining (cruise) phase with FT = FR + Fgrav < 0
-        if fb + feb > 0.0 and (phase == PH_ACCEL or phase == PH_CRUISE):
-            phase = PH_BRAKE if v1 < v else PH_CRUISE
+        # a step's phase is the seed's (§2.3.3), by the forces it held: the brakes acting while
+        # the vehicle slows is braking, whatever the command (the jerk-limited release of the
+        # brakes before a higher limit or a cruise); brakes holding the speed on a downhill
+        # (or easing it up) is the maintaining (cruise) phase with FT = FR + Fgrav < 0; a
+        # braking command whose step still has traction and no brake (the jerk-limited end of
+        # the traction) is accelerating or, not speeding up, maintaining, as in the cycle
+        # follower
+        if fb + feb > 0.0:
+            if phase == PH_ACCEL or phase == PH_CRUISE:
+                phase = PH_BRAKE if v1 < v else PH_CRUISE
+        elif phase == PH_BRAKE and ft > 0.0:
+            phase = PH_ACCEL if v1 > v else PH_CRUISE
         if phase == PH_CRUISE and ft == 0.0 and fb + feb == 0.0 and v1 < v:
             phase = PH_COAST
         a = (v1 - v) * inv_dt if dtu == dt else (v1 - v) / dtu
