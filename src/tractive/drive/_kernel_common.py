@@ -137,7 +137,7 @@ def book(c, ledger, acc, phase, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta):
     """Add the works of one step (forces in N over ds m and dtu s) to the LEDGER record and to
     row ``phase`` of the PHASE accumulators (seed §2.4.3: W = Σ F·ds, Waux = Paux·t)."""
     wt = ft * ds
-    wm = wt / eta
+    wm = wt * (1.0 / eta)
     waux = c.paux * dtu
     ledger["traction"] += wt
     ledger["motor"] += wm
@@ -309,8 +309,9 @@ def battery_room(e, voc, soc, dt):
     within [0, 1] (to the resistive loss of a draining step)."""
     if dt <= 0.0:
         return 0.0, 0.0
-    pch = min(e.pchg, voc * e.q * (1.0 - soc) / dt) if soc < 1.0 else 0.0
-    pdis = min(e.pdis, voc * voc / (4.0 * e.r), voc * e.q * soc / dt) if soc > 0.0 else 0.0
+    qv = voc * e.q * (1.0 / dt)
+    pch = min(e.pchg, qv * (1.0 - soc)) if soc < 1.0 else 0.0
+    pdis = min(e.pdis, voc * voc * (0.25 / e.r), qv * soc) if soc > 0.0 else 0.0
     return pch, pdis
 
 
@@ -376,17 +377,24 @@ def electric_limits(e, ph, voc, soc, v, a_dem, vr, cosa, sina, dt, eta, fcap, cr
     return ph, min(fcap, eta * fm, e.fmot)
 
 
+# x * (1.0 / dtu), x * (1.0 / eta) in the bookings, not x / dtu: the reciprocal depends on the
+# step's length (or ηT) only, so it is ready long before x, and the multiplication is 3 cycles
+# on the step's chain instead of a division's 13. arcp does not make that change by itself:
+# LLVM shares a reciprocal only among the divisions of one basic block, and the guards
+# (``if dtu > 0.0``) split them (UDDS kernel alone, same run: hybrid-car 109 -> 104 µs,
+# series-hybrid-car 108 -> 101, bev-car 84 -> 79, car 47.5 -> 47; exact at dt = 1 s, where the
+# reciprocal is 1, a rounding otherwise).
 @njit(cache=True, inline="always")
 def _drive_works(e, ds, dtu, ft, fb, feb, eta):
     """The drive's side of one step (see :func:`book_electric`): returns (fb, feb, energy the
     DC bus must give over the step J incl. Paux, returned energy J, drive loss J, the
     motor-side force of the step's flow N (traction or electric braking: a step has one, not
     both; for :func:`inverter_part`), gear loss J)."""
-    vbar = ds / dtu if dtu > 0.0 else 0.0
+    vbar = ds * (1.0 / dtu) if dtu > 0.0 else 0.0
     loss_t = 0.0
     shaft_t = 0.0
     if ft > 0.0 and ds > 0.0:
-        fm = ft / eta
+        fm = ft * (1.0 / eta)
         shaft_t = fm * ds
         loss_t = loss_of(e, fm, vbar, False) * dtu
     back = 0.0
@@ -402,7 +410,7 @@ def _drive_works(e, ds, dtu, ft, fb, feb, eta):
             loss_r = 0.0
     gear = (1.0 - eta) * feb * ds
     e_bus = shaft_t + loss_t - back + e.paux * dtu
-    return fb, feb, e_bus, back, loss_t + loss_r, ft / eta if ft > 0.0 else feb * eta, gear
+    return fb, feb, e_bus, back, loss_t + loss_r, ft * (1.0 / eta) if ft > 0.0 else feb * eta, gear
 
 
 @njit(cache=True, inline="always")
@@ -423,7 +431,7 @@ def inverter_part(e, loss, fm, v):
 def _battery_works(e, ledger, voc, soc, e_term, dtu):
     """The battery's side of one step: ``e_term`` J out of its terminals over dtu s into the
     LEDGER; returns (SOC at the end, terminal power W)."""
-    p = e_term / dtu if dtu > 0.0 else 0.0
+    p = e_term * (1.0 / dtu) if dtu > 0.0 else 0.0
     disc = voc * voc - 4.0 * e.r * p
     cur = 2.0 * p / (voc + math.sqrt(max(disc, 0.0)))
     ledger["battery"] += e_term
@@ -447,7 +455,7 @@ def book_electric(e, ledger, voc, soc, ds, dtu, ft, fb, feb, eta):
     fb, feb, e_term, back, loss, fm, gear = _drive_works(e, ds, dtu, ft, fb, feb, eta)
     ledger["regen"] += back
     ledger["drive_loss"] += loss
-    ledger["inverter_loss"] += inverter_part(e, loss, fm, ds / dtu if dtu > 0.0 else 0.0)
+    ledger["inverter_loss"] += inverter_part(e, loss, fm, ds * (1.0 / dtu) if dtu > 0.0 else 0.0)
     ledger["gear_regen"] += gear
     soc, p = _battery_works(e, ledger, voc, soc, e_term, dtu)
     return fb, feb, soc, p

@@ -83,13 +83,14 @@ def series_power(e, g, hy, voc, soc, p_bus, standing, dt):
     at max(Preq, best-efficiency power) <= its power, and is off at standstill; it runs anyway
     when the battery alone cannot give p_bus (at least (p_bus − Pbat,max)/ηgen), and gives no
     more than the battery can take (charge limit; nothing at SOC >= 1) on top of p_bus."""
-    req = (p_bus + hy.k * (hy.soc_t - soc)) / hy.eta_gen
+    r_gen = 1.0 / hy.eta_gen
+    req = (p_bus + hy.k * (hy.soc_t - soc)) * r_gen
     pe = 0.0
     if req >= hy.pon and not standing:
         pe = min(max(req, hy.pbest), g.pmax)
     pch, pbmax = battery_room(e, voc, soc, dt)
-    pe = max(pe, min((p_bus - pbmax) / hy.eta_gen, g.pmax))
-    pe = min(pe, (p_bus + pch) / hy.eta_gen)
+    pe = max(pe, min((p_bus - pbmax) * r_gen, g.pmax))
+    pe = min(pe, (p_bus + pch) * r_gen)
     return max(pe, 0.0)
 
 
@@ -101,13 +102,13 @@ def book_series(e, g, hy, ledger, fc_x, fc_eff, voc, soc, ds, dtu, ft, fb, feb, 
     generator loss), fuel Pe/η(Pe/Pmax)·dtu (the efficiency map; engine off: no fuel), and the
     battery giving Ebus − ηgen·Pe·dtu; returns (fb, feb, SOC, battery power W, fuel power W)."""
     fb, feb, e_bus, back, loss, fm, gear = _drive_works(e, ds, dtu, ft, fb, feb, eta)
-    p_bus = e_bus / dtu if dtu > 0.0 else 0.0
+    p_bus = e_bus * (1.0 / dtu) if dtu > 0.0 else 0.0
     pe = series_power(e, g, hy, voc, soc, p_bus, standing, dtu)
     pf = map_fuel(g, fc_x, fc_eff, pe)
     wgen = hy.eta_gen * pe * dtu
     ledger["regen"] += back
     ledger["drive_loss"] += loss
-    ledger["inverter_loss"] += inverter_part(e, loss, fm, ds / dtu if dtu > 0.0 else 0.0)
+    ledger["inverter_loss"] += inverter_part(e, loss, fm, ds * (1.0 / dtu) if dtu > 0.0 else 0.0)
     ledger["gear_regen"] += gear
     ledger["fuel"] += pf * dtu
     ledger["engine_loss"] += (pf - pe) * dtu
@@ -134,6 +135,7 @@ def parallel_power(e, g, hy, voc, soc, pshaft, vbar, standing, dt):
     if pshaft <= 0.0 or standing:
         return 0.0, -1.0, 0.0
     req = pshaft + hy.k * (hy.soc_t - soc)
+    r_vbar = 1.0 / vbar if vbar > 0.0 else 0.0
     pe = 0.0
     pe_gen = -1.0  # the engine power whose generating loss ``loss_gen`` is known (-1: none)
     loss_gen = 0.0
@@ -145,7 +147,7 @@ def parallel_power(e, g, hy, voc, soc, pshaft, vbar, standing, dt):
         # (at a crawl the copper loss of the generator force exceeds its power): it would
         # draw from the battery instead of charging it
         if pe > pshaft:
-            loss_gen = loss_of(e, (pe - pshaft) / vbar, vbar, True)
+            loss_gen = loss_of(e, (pe - pshaft) * r_vbar, vbar, True)
             if loss_gen >= pe - pshaft:
                 pe = pshaft
             else:
@@ -157,11 +159,19 @@ def parallel_power(e, g, hy, voc, soc, pshaft, vbar, standing, dt):
             fm = min(battery_force(e, vbar, pbmax - e.paux), motor_force_limit(e, vbar))
             pm_max = min(hy.pmot, fm * vbar)
         return min(max(pe, pshaft - pm_max, 0.0), g.pmax), pe_gen, loss_gen
+    # the limit binds only when the motor is left more than it can give, need = Pshaft − Pe >
+    # Pm,max: need > Pmot, or its input need + c_cu·need²/v̄² above the rest of the battery's
+    # power (rising in need > 0). Tested without the root, which is taken only then: a branch
+    # that predicts "not binding" (UDDS: never binding) instead of a max that waits for a sqrt
+    # and a division in every step (hybrid-car UDDS kernel about 103 -> 89 µs)
+    need = pshaft - pe
     rest = pbmax - e.paux - e.c_fe * vbar - e.p0
-    if rest > 0.0 and vbar > 0.0:
-        a = e.c_cu / (vbar * vbar)
-        pm_max = min(hy.pmot, 2.0 * rest / (1.0 + math.sqrt(1.0 + 4.0 * a * rest)))
-    return min(max(pe, pshaft - pm_max, 0.0), g.pmax), pe_gen, loss_gen
+    a = e.c_cu * (r_vbar * r_vbar)
+    if need > 0.0 and (need > hy.pmot or need + a * need * need > rest):
+        if rest > 0.0:
+            pm_max = min(hy.pmot, 2.0 * rest / (1.0 + math.sqrt(1.0 + 4.0 * a * rest)))
+        pe = max(pe, pshaft - pm_max)
+    return min(max(pe, 0.0), g.pmax), pe_gen, loss_gen
 
 
 @njit(cache=True, inline="always")
@@ -174,8 +184,9 @@ def book_parallel(e, g, hy, ledger, fc_x, fc_eff, voc, soc, ds, dtu, ft, fb, feb
     electric brake as in :func:`book_electric`; the battery gives (Pm + Ploss)·dtu − regenerated
     + Paux·dtu; returns (fb, feb, SOC, battery power W, fuel power W)."""
     fb, feb, e_bus, back, loss, fm_r, gear = _drive_works(e, ds, dtu, 0.0, fb, feb, eta)
-    vbar = ds / dtu if dtu > 0.0 else 0.0
-    pshaft = ft * ds / eta / dtu if ft > 0.0 and dtu > 0.0 else 0.0
+    vbar = ds * (1.0 / dtu) if dtu > 0.0 else 0.0
+    pshaft = ft * vbar * (1.0 / eta) if ft > 0.0 and dtu > 0.0 else 0.0
+    r_vbar = 1.0 / vbar if vbar > 0.0 else 0.0
     pe, pe_gen, loss_gen = parallel_power(e, g, hy, voc, soc, pshaft, vbar, standing, dtu)
     pm = pshaft - pe
     loss_m = 0.0
@@ -184,12 +195,12 @@ def book_parallel(e, g, hy, ledger, fc_x, fc_eff, voc, soc, ds, dtu, ft, fb, feb
         # (pshaft − pe = −(pe − pshaft) exactly), not looked up twice
         loss_m = loss_gen * dtu
     elif pm != 0.0 and vbar > 0.0:
-        fm = abs(pm) / vbar
+        fm = abs(pm) * r_vbar
         loss_m = loss_of(e, fm, vbar, pm < 0.0) * dtu
     pf = map_fuel(g, fc_x, fc_eff, pe)
     ledger["regen"] += back
     # the motor works for the engine's split (traction) or brakes (regeneration), not both
-    fm = abs(pm) / vbar if loss_m > 0.0 and vbar > 0.0 else fm_r
+    fm = abs(pm) * r_vbar if loss_m > 0.0 and vbar > 0.0 else fm_r
     ledger["drive_loss"] += loss + loss_m
     ledger["inverter_loss"] += inverter_part(e, loss + loss_m, fm, vbar)
     ledger["gear_regen"] += gear

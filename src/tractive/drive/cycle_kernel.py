@@ -156,7 +156,8 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
             grade = samples[ig]["grade"]
             cosa = samples[ig]["cos"]
             sina = grade * cosa
-        a_cmd = (vt - v) / h
+        r_h = 1.0 / h  # every division by the step's length a multiplication (_kernel_common)
+        a_cmd = (vt - v) * r_h
         vr = v if ph.euler else 0.5 * (v + vt)  # resistance_speed(ph, v, a_cmd, h), no division
         eta0, fcap = traction_limits(
             stage_v, stage_eta, nstage, ph.fmax, curve_v, curve_f, ncurve, v
@@ -197,16 +198,16 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
         book(c, ledger, acc, phase, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta)
         if soc < SOC_FLOOR:  # drawn below empty (the auxiliaries, from an empty battery)
             status = STATUS_BATTERY_EMPTY
-        a = (v1 - v) / dtu
+        a = (v1 - v) * r_h
         s = s + ds
         h_gain += dh if crossing else ds * sina
         if v1 > vmax:
             vmax = v1
-        peak_tr, peak_bat = max(peak_tr, ft * ds / dtu), max(peak_bat, pbat)  # FT·v̄, W
+        peak_tr, peak_bat = max(peak_tr, ft * ds * r_h), max(peak_bat, pbat)  # FT·v̄, W
         if record:
-            write_row(traj, k, t1, s, v1, a, (a - a_prev) / dtu, phase, ft, fb, feb, froll, fair,
+            write_row(traj, k, t1, s, v1, a, (a - a_prev) * r_h, phase, ft, fb, feb, froll, fair,
                       fgrav, grade, c.vl, eta, feas, vt, soc, pbat, pfuel, weng,
-                      (ledger["regen"] - regen0) / dtu)  # fmt: skip
+                      (ledger["regen"] - regen0) * r_h)  # fmt: skip
         t = t1
         v = v1
         a_prev = a
