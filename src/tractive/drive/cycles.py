@@ -11,6 +11,7 @@ from __future__ import annotations
 import csv
 import io
 import tomllib
+import warnings
 import weakref
 from dataclasses import dataclass, replace
 from functools import cache
@@ -23,7 +24,7 @@ import pandas as pd
 
 from tractive._checks import check_grade, check_name
 from tractive.drive.route_csv import MAX_SPEED
-from tractive.errors import ParameterError, did_you_mean
+from tractive.errors import ParameterError, RoundedInputWarning, did_you_mean
 from tractive.io import files as _files
 from tractive.io.files import read_text
 from tractive.units import parse_quantity
@@ -280,10 +281,6 @@ def warn_coarse_step(cycle: DriveCycle, dt: float) -> None:
     """Warn (:class:`~tractive.errors.RoundedInputWarning`) when the time step ``dt`` (s) is
     coarser than the cycle's samples: the trace is then followed at every dt only, and the
     distance and energies are not the test's (WLTC at dt 10 s: traction −7 %, status ok)."""
-    import warnings
-
-    from tractive.errors import RoundedInputWarning
-
     spacing = _SPACING.get(cycle)
     if spacing is None:  # (the trace is frozen: its smallest spacing once)
         spacing = _SPACING[cycle] = float(np.min(np.diff(cycle.time)))
