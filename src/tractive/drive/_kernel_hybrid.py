@@ -27,8 +27,6 @@ map_fuel = _C.map_fuel
 book_electric = _C.book_electric
 book_engine = _C.book_engine
 book_dwell = _C.book_dwell
-write_row = _C.write_row
-PH_DWELL = _C.PH_DWELL
 battery_room = _C.battery_room
 loss_of = _C.loss_of
 inverter_part = _C.inverter_part
@@ -238,22 +236,17 @@ def book_powertrain(e, g, hy, ledger, voc, soc, fc_x, fc_eff, fc_gear, ds, dtu, 
 
 
 @njit(cache=True, inline="always")
-def dwell_step(c, ledger, acc, traj, record, k, t, s, a_prev, dwell, fgrav, grade, vlim, eta0,
-               dt, e, voc, soc, g, hy, fc_x, fc_eff, fc_gear, peak_bat):  # fmt: skip
+def dwell_step(c, ledger, acc, record, t, dwell, dt, e, voc, soc, g, hy, fc_x, fc_eff, fc_gear,
+               eta0):  # fmt: skip
     """One dwell step of the route driver at a stop (without records the whole dwell is one
     step: nothing changes while standing, the battery or the engine gives the auxiliary
-    power); returns (time s, remaining dwell s, SOC, the running maximum ``peak_bat`` of the
-    battery terminal power W with this step's)."""
+    power); returns (time s, remaining dwell s, SOC, the step's length s, battery terminal
+    power W, fuel power W, engine speed rad/s). The kernel writes the step's row: ``traj``
+    passed into this inlined helper cost a reference-count increment and decrement per
+    dwell step (numba's pruning keeps them when the array is used in a branch)."""
     dtu = min(dt, dwell) if record else dwell
     _fb, _feb, soc, pbat, pfuel, weng = book_powertrain(
         e, g, hy, ledger, voc, soc, fc_x, fc_eff, fc_gear, 0.0, dtu, 0.0, 0.0, 0.0, eta0, True,
         0.0, 0.0)  # fmt: skip
     book_dwell(c, ledger, acc, dtu)
-    t += dtu
-    dwell -= dtu
-    if record:
-        # brakes hold the vehicle against gravity: shown as brake force, no work
-        write_row(traj, k, t, s, 0.0, 0.0, -a_prev / dtu, PH_DWELL, 0.0, max(fgrav, 0.0), 0.0,
-                  0.0, 0.0, fgrav, grade, vlim, eta0, 1.0, 0.0, soc, pbat, pfuel, weng,
-                  0.0)  # fmt: skip
-    return t, dwell, soc, max(peak_bat, pbat)
+    return t + dtu, dwell - dtu, soc, dtu, pbat, pfuel, weng

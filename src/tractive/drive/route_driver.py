@@ -87,26 +87,31 @@ def braking_target(c, limits, il, s, v, vlim, s_stop, latch, lpos, a_prev, reach
         best_kind = 1
         best_pos = s_stop
         best_areq = v * v / (2.0 * d_stop)
-    for jl in range(il + 1, limits.shape[0]):
+    # the lower limits before the stop, up to the first out of reach: a loop with one exit
+    # (its test, no break), so that numba's reference-count pruning drops the increment and
+    # the decrements of ``limits`` around every call (see physics.limits.transmission_eta):
+    # they were three calls per step, with the live registers saved around them (demo trip
+    # kernel alone, same run: about 172 -> 162 µs, the 10 km route 274 -> 252 µs; 6 % fewer
+    # instructions per step without records, counted by valgrind)
+    nl = limits.shape[0]
+    jl = il + 1
+    while jl < nl:
         lp = limits[jl]["pos"]
-        if lp >= s_stop:
-            break
         vj = min(vl, limits[jl]["v"])
-        if vj >= vlim:
-            continue
         dj = lp - s
-        if dj <= 0.0:
-            continue
+        lower = vj < vlim and dj > 0.0  # a lower limit ahead
         is_latched = latch == 2 and abs(lpos - lp) < 1e-9
-        if dj > reach and not is_latched:
-            break
-        if is_latched or _late_next_step(v, vj, dj, a_prev, acc_c, dec, jerk, dt):
+        if lp >= s_stop or (lower and dj > reach and not is_latched):
+            jl = nl  # none before the stop, or out of reach (and so are those after it)
+            continue
+        if lower and (is_latched or _late_next_step(v, vj, dj, a_prev, acc_c, dec, jerk, dt)):
             areq = (v * v - vj * vj) / (2.0 * dj)
             if areq > best_areq:
                 best_areq = areq
                 best_kind = 2
                 best_pos = lp
                 best_v = vj
+        jl += 1
     return best_kind, best_pos, best_v, best_areq
 
 
@@ -199,18 +204,28 @@ def cruise_repeats(c, grades, limits, ig, il, s, s_stop, v1, ds, dt):
     s_ev = s_stop - braking_distance(v1, 0.0, acc_c, dec, jerk) - 3.0 * v1 * dt
     if c.coast_dist > 0.0:
         s_ev = min(s_ev, s_stop - c.coast_dist)
-    if ig + 1 < grades.shape[0]:
-        s_ev = min(s_ev, grades[ig + 1]["pos"])
+    # the tables read on every path and a loop with one exit (no break), so that numba's
+    # reference-count pruning drops the increments and decrements of ``grades`` and
+    # ``limits`` around every call (five calls in each steady cruise step without records,
+    # see braking_target)
+    ng = grades.shape[0]
     nl = limits.shape[0]
+    g_next = grades[min(ig + 1, ng - 1)]["pos"]
+    l_next = limits[min(il + 1, nl - 1)]["pos"]
+    if ig + 1 < ng:
+        s_ev = min(s_ev, g_next)
     if il + 1 < nl:
-        s_ev = min(s_ev, limits[il + 1]["pos"])
-    for jl in range(il + 1, nl):
+        s_ev = min(s_ev, l_next)
+    jl = il + 1
+    while jl < nl:
         lp = limits[jl]["pos"]
-        if lp >= s_stop:
-            break
         vj = min(c.vl, limits[jl]["v"])
+        if lp >= s_stop:
+            jl = nl  # (and so are those after it)
+            continue
         if vj < v1:
             d_b = braking_distance(v1, vj, acc_c, dec, jerk)
             s_ev = min(s_ev, lp - d_b - 3.0 * v1 * dt)
+        jl += 1
     nrep = int((s_ev - s) / ds) - 2
     return nrep if nrep > 1 else 0

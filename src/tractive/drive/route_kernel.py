@@ -15,6 +15,7 @@ from tractive.physics.records import (
     PH_BRAKE,
     PH_COAST,
     PH_CRUISE,
+    PH_DWELL,
     SOC_FLOOR,
     STATUS_BATTERY_EMPTY,
     STATUS_OK,
@@ -175,10 +176,16 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
             # the dwell's steps in a loop of their own: standing, nothing above changes
             while True:
                 voc, j_ocv = ocv(ocv_soc, ocv_v, nocv, soc, j_ocv) if e.on else (0.0, j_ocv)
-                t, dwell, soc, peak_bat = dwell_step(
-                    c, ledger, acc, traj, record, k, t, s, a_prev, dwell, fg_tot * sina, grade,
-                    vlim, eta0, dt, e, voc, soc, g, hy, fc_x, fc_eff, fc_gear,
-                    peak_bat)  # fmt: skip
+                t, dwell, soc, dtu, pbat, pfuel, weng = dwell_step(
+                    c, ledger, acc, record, t, dwell, dt, e, voc, soc, g, hy, fc_x, fc_eff,
+                    fc_gear, eta0)  # fmt: skip
+                peak_bat = max(peak_bat, pbat)
+                if record:
+                    # brakes hold the vehicle against gravity: shown as brake force, no work
+                    fgrav = fg_tot * sina
+                    write_row(traj, k, t, s, 0.0, 0.0, -a_prev / dtu, PH_DWELL, 0.0,
+                              max(fgrav, 0.0), 0.0, 0.0, 0.0, fgrav, grade, vlim, eta0, 1.0, 0.0,
+                              soc, pbat, pfuel, weng, 0.0)  # fmt: skip
                 a_prev = 0.0
                 k += 1
                 if soc < SOC_FLOOR and status == STATUS_OK:  # the auxiliaries drained it
