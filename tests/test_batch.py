@@ -12,7 +12,7 @@ import pytest
 import tractive as T
 from tractive.drive.batch import follow_cycle_many, simulate_many
 from tractive.drive.options import DriverOptions
-from tractive.drive.route_kernel import route_chunk
+from tractive.drive.route_kernel import has_powertrain, route_chunk, route_many, route_many_chain
 from tractive.physics import records as R
 
 # (vehicle, route or cycle, dt s); the hybrids stand at stops with the engine off (the battery
@@ -132,3 +132,37 @@ def test_batch_rows_have_the_wall_figures_of_the_trip_summary(vehicle, where, dt
             assert row[key] == pytest.approx(summary[key], rel=1e-5, abs=1e-9), key  # (cruise)
         elif key in row:
             assert np.isnan(row[key]) or (row[key] == 0.0 and "hybrid" not in vehicle), key
+
+
+@pytest.mark.parametrize(
+    ("vehicle", "general"),
+    [("electric-bus", False), ("tram", False), ("metro", False), ("regional-train", False),
+     ("bev-car", True), ("car", False), ("petrol-car", True), ("hybrid-car", True),
+     ("series-hybrid-car", True)],
+)  # fmt: skip
+def test_vehicles_without_a_powertrain_model_run_the_chain_loop_alike(vehicle, general):
+    """has_powertrain sends the vehicles with a battery model, an engine or a hybrid to the
+    general loop and the others to the constant chain's (route_many_chain, simulate_many's
+    choice); for the chain's vehicles both loops give the same runs, ledgers and phase totals
+    bit for bit (the chain's loop only leaves out code that does nothing for them)."""
+    veh = T.preset(vehicle)
+    n = 8
+    vr = R.pack_vehicles(
+        {**veh.kernel_fields(), "empty_mass": np.linspace(0.9, 1.1, n) * veh.empty_mass}, n, [veh]
+    )
+    assert has_powertrain(vr.params) is general
+    assert has_powertrain(vr.params[:1]) is general
+    if general:
+        return
+    drv = R.pack_driver(DriverOptions())
+    line = R.pack_route(T.route_preset("demo-urban"))
+    out = []
+    for kernel in (route_many, route_many_chain):
+        runs, leds, accs = R.new_runs(n, 0.0, vr.params)
+        kernel(vr.params, vr.stages, vr.curve, vr.motors, drv, *line, 0.1, runs, leds, accs,
+               np.zeros(1, dtype=R.TRAJ), 200_000)  # fmt: skip
+        assert runs["done"].all()
+        out.append((R.as_floats(leds, R.NLEDGER), R.as_floats(accs, R.NACC),
+                    np.array([runs[f] for f in R.RUN.names], dtype=float)))  # fmt: skip
+    for a, b in zip(*out, strict=True):
+        np.testing.assert_array_equal(a, b)

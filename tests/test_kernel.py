@@ -20,6 +20,7 @@ import tractive as T
 from tractive import kernel as K
 from tractive import reference
 from tractive.drive.options import DriverOptions
+from tractive.drive.route_kernel import has_powertrain
 from tractive.physics import records as R
 from tractive.physics.forces import max_grade
 
@@ -233,10 +234,12 @@ def _route_args(veh: T.Vehicle, rt: T.Route, dt: float, opts: DriverOptions) -> 
     return (*vr, R.pack_driver(opts), *R.pack_route(rt), dt)
 
 
-def _run_route(mod: object, args: tuple, nmax: int) -> tuple[np.ndarray, ...]:
+def _run_route(
+    mod: object, args: tuple, nmax: int, entry: str = "route_chunk"
+) -> tuple[np.ndarray, ...]:
     run, led, acc = R.new_runs(1, 0.0)
     traj = np.zeros(nmax, dtype=R.TRAJ)
-    k = mod.route_chunk(*args, run, led, acc, traj, nmax)  # type: ignore[attr-defined]
+    k = getattr(mod, entry)(*args, run, led, acc, traj, nmax)
     assert k < nmax
     return _floats(traj[:k], run, led, acc)
 
@@ -289,6 +292,13 @@ def test_route_run_matches_pure_python_reference(
     compiled = _run_route(K, args, 40_000)
     ref = _run_route(reference.load(), args, 40_000)
     _assert_same(compiled, ref)
+    # the chain's own loop (route_chunk_chain, what simulate() runs for these vehicles):
+    # against its reference, and bit for bit the general loop's result
+    assert not has_powertrain(args[0])
+    chain = _run_route(K, args, 40_000, "route_chunk_chain")
+    _assert_same(chain, _run_route(reference.load(), args, 40_000, "route_chunk_chain"))
+    for c, g in zip(chain, compiled, strict=True):
+        np.testing.assert_array_equal(c, g)
     phases = set(compiled[0][:, K.R_PHASE].astype(int))
     assert {K.PH_ACCEL, K.PH_CRUISE, K.PH_BRAKE, K.PH_DWELL} <= phases
     if opts.coast_distance > 0:

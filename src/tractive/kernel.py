@@ -9,7 +9,13 @@ from __future__ import annotations
 
 from tractive.drive.cycle_kernel import cycle_chunk, cycle_many, cycle_run
 from tractive.drive.route_driver import braking_distance
-from tractive.drive.route_kernel import route_chunk, route_many, route_run
+from tractive.drive.route_kernel import (
+    route_chunk,
+    route_chunk_chain,
+    route_many,
+    route_many_chain,
+    route_run,
+)
 from tractive.physics.records import *  # noqa: F403
 from tractive.physics.records import (  # noqa: F401 (re-exported)
     A_AUX,
@@ -99,7 +105,9 @@ __all__ = [
     "graded",
     "resistance",
     "route_chunk",
+    "route_chunk_chain",
     "route_many",
+    "route_many_chain",
     "route_run",
     "step",
     "traction_limits",

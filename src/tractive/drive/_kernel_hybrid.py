@@ -236,17 +236,21 @@ def book_powertrain(e, g, hy, ledger, voc, soc, fc_x, fc_eff, fc_gear, ds, dtu, 
 
 
 @njit(cache=True, inline="always")
-def dwell_step(c, ledger, acc, record, t, dwell, dt, e, voc, soc, g, hy, fc_x, fc_eff, fc_gear,
-               eta0):  # fmt: skip
+def dwell_step(c, ledger, acc, record, powertrain, t, dwell, dt, e, voc, soc, g, hy, fc_x, fc_eff,
+               fc_gear, eta0):  # fmt: skip
     """One dwell step of the route driver at a stop (without records the whole dwell is one
     step: nothing changes while standing, the battery or the engine gives the auxiliary
     power); returns (time s, remaining dwell s, SOC, the step's length s, battery terminal
-    power W, fuel power W, engine speed rad/s). The kernel writes the step's row: ``traj``
+    power W, fuel power W, engine speed rad/s); ``powertrain`` False (the kernel's
+    compile-time constant): the constant efficiency chain, whose dwell books the auxiliaries
+    only. The kernel writes the step's row: ``traj``
     passed into this inlined helper cost a reference-count increment and decrement per
     dwell step (numba's pruning keeps them when the array is used in a branch)."""
     dtu = min(dt, dwell) if record else dwell
-    _fb, _feb, soc, pbat, pfuel, weng = book_powertrain(
-        e, g, hy, ledger, voc, soc, fc_x, fc_eff, fc_gear, 0.0, dtu, 0.0, 0.0, 0.0, eta0, True,
-        0.0, 0.0)  # fmt: skip
+    pbat = pfuel = weng = 0.0  # (book_powertrain's without battery model, engine or hybrid)
+    if powertrain:
+        _fb, _feb, soc, pbat, pfuel, weng = book_powertrain(
+            e, g, hy, ledger, voc, soc, fc_x, fc_eff, fc_gear, 0.0, dtu, 0.0, 0.0, 0.0, eta0,
+            True, 0.0, 0.0)  # fmt: skip
     book_dwell(c, ledger, acc, dtu)
     return t + dtu, dwell - dtu, soc, dtu, pbat, pfuel, weng

@@ -28,7 +28,7 @@ from tractive.drive.result import (
     short_of,
 )
 from tractive.drive.route import Route, load_route
-from tractive.drive.route_kernel import route_many
+from tractive.drive.route_kernel import has_powertrain, route_many, route_many_chain
 from tractive.drive.trip import check_initial_speed, follow_cycle, time_out_unfinished
 from tractive.drive.trip_columns import NO_PLUG
 from tractive.errors import ParameterError
@@ -181,11 +181,12 @@ def simulate_many(
     runs, leds, accs = R.new_runs(n, v0, vr.params)
     max_steps = int(opts.max_time / dt) + 10
     step = n if progress is False else max(1, -(-n // 20))
+    kernel = route_many if has_powertrain(vr.params) else route_many_chain
     with _ticker(progress, "variants", n) as tick:
         for a in range(0, n, step):
             b = min(a + step, n)
-            route_many(vr.params[a:b], vr.stages[a:b], vr.curve[a:b], vr.motors, drv, *line, dt,
-                       runs[a:b], leds[a:b], accs[a:b], _SCRATCH, max_steps)  # fmt: skip
+            kernel(vr.params[a:b], vr.stages[a:b], vr.curve[a:b], vr.motors, drv, *line, dt,
+                   runs[a:b], leds[a:b], accs[a:b], _SCRATCH, max_steps)  # fmt: skip
             tick(b, n)
     time_out_unfinished(runs)  # a step budget that ran out before the end
     return _table(vr, runs, leds, vs, fields, label, "route", rt.length)

@@ -51,6 +51,7 @@ generator_power = _H.generator_power
 ocv = _C.ocv
 combustion_of = _C.combustion_of
 start_trip = _C.start_trip
+G = _C.G
 
 
 @njit(cache=True, inline="always")
@@ -132,6 +133,9 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
     grade = samples[ig]["grade"]
     cosa = samples[ig]["cos"]
     sina = grade * cosa
+    fg = ph.mtot * G  # Mtot·g, as step_at takes it
+    eta_rest = traction_limits(stage_v, stage_eta, nstage, ph.fmax, curve_v, curve_f, ncurve,
+                               0.0)[0]  # fmt: skip
     k = 0
     while k < max_steps and not done:
         t1 = min(t + dt, t_end)
@@ -159,25 +163,34 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
         r_h = 1.0 / h  # every division by the step's length a multiplication (_kernel_common)
         a_cmd = (vt - v) * r_h
         vr = v if ph.euler else 0.5 * (v + vt)  # resistance_speed(ph, v, a_cmd, h), no division
-        eta0, fcap = traction_limits(
-            stage_v, stage_eta, nstage, ph.fmax, curve_v, curve_f, ncurve, v
-        )
-        ph_s = ph
         voc = 0.0
         if e.on:
             voc, j_ocv = ocv(ocv_soc, ocv_v, nocv, soc, j_ocv)
-            ph_s, fcap = electric_limits(e, ph, voc, soc, v, a_cmd, vr, cosa, sina, h, eta0, fcap,
-                                         0.0, pgen)  # fmt: skip
-        v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, _stalled = step_at(
-            ph_s, eta0, fcap, v, a_cmd, vr, True, False, cosa, sina, h, 0.0
-        )
         crossing = graded_trace and ig + 1 < n and st[ig + 1] < t1
         dh = 0.0
-        if crossing:
-            # the step crosses a sample with another grade: effective gravity Mtot·g·Δh/ds
-            v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, _stalled, dh = graded(
-                ph_s, eta0, fcap, v, a_cmd, False, cosa, h, True, t, st, ssin, ig, 0.0, False, 0.0,
-                True)  # fmt: skip
+        if v <= 0.0 and vt <= 0.0 and not crossing:
+            # at rest with the trace at rest (a sixth of UDDS): step_at's result for it (_stand
+            # at v0 = 0: Fgrav only, ηT at rest), without the traction and electric limits it
+            # would not use (the same values to the bit; UDDS kernel alone, same runs: 4-9 % fewer
+            # µs for series-hybrid-car, 0-4 % for the others; valgrind: 4-5 % fewer instructions)
+            v1, ds, ft, fb, feb, froll, fair, fgrav, eta = (
+                0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, fg * sina, eta_rest)  # fmt: skip
+        else:
+            eta0, fcap = traction_limits(
+                stage_v, stage_eta, nstage, ph.fmax, curve_v, curve_f, ncurve, v
+            )
+            ph_s = ph
+            if e.on:
+                ph_s, fcap = electric_limits(e, ph, voc, soc, v, a_cmd, vr, cosa, sina, h, eta0,
+                                             fcap, 0.0, pgen)  # fmt: skip
+            v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, _stalled = step_at(
+                ph_s, eta0, fcap, v, a_cmd, vr, True, False, cosa, sina, h, 0.0
+            )
+            if crossing:
+                # the step crosses a sample with another grade: effective gravity Mtot·g·Δh/ds
+                v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, _stalled, dh = graded(
+                    ph_s, eta0, fcap, v, a_cmd, False, cosa, h, True, t, st, ssin, ig, 0.0, False,
+                    0.0, True)  # fmt: skip
         # a step of the trace lasts h: stopped inside it (step's dtu < h), the vehicle stays at
         # rest for the rest of it; h itself, not max(dtu, h), so that every division by the
         # step's length in the bookings shares one reciprocal (a step's own dtu is at most h,

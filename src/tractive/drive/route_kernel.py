@@ -4,10 +4,13 @@
 a DRIVER record) along a line (GRADE, LIMIT, STOP records), advancing a RUN record and booking
 into LEDGER and PHASE records, optionally recording TRAJ rows (:mod:`tractive.physics.records`).
 :func:`route_trip` starts one recorded trip for Python, :func:`route_chunk` continues it;
-:func:`route_many` runs many in parallel.
+:func:`route_many` runs many in parallel; each has a ``*_chain`` twin for the vehicles of the
+constant efficiency chain (:func:`has_powertrain`).
 """
 
 from __future__ import annotations
+
+import numpy as np
 
 from tractive.physics.records import (
     OVERSPEED_TOL,
@@ -73,15 +76,28 @@ compile-time constant of the kernel). The tests run the uncompiled reference wit
 step computed in full, and compare."""
 
 
+@njit(cache=True, fastmath=False, error_model="numpy")
+def quotient(x, y):
+    """x / y rounded once (IEEE division). Compiled without the kernel's "arcp" (set here: a
+    callee inherits its caller's fastmath flags otherwise), so that LLVM
+    cannot turn it into x · (1/y) with the reciprocal of other divisions by y (it does so
+    within a basic block, and the block's other divisions depend on the code compiled around
+    it: the acceleration of the step that comes to rest then changed by an ulp with the
+    powertrain's code left out of the loop). A small function: LLVM inlines it."""
+    return x / y
+
+
 # The flags of the cycle follower's kernel (fastmath "arcp" and "contract" only, error_model
 # "numpy"; see tractive.drive.cycle_kernel): ulps, far inside the 1e-9 of the golden and
 # reference tests; 10,000 demo-route variants 7-15 % faster on one thread (same run).
 @njit(cache=True, fastmath={"arcp", "contract"}, error_model="numpy")
 def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, ledger, acc, traj,
-              record, max_steps):  # fmt: skip
+              record, max_steps, powertrain=True):  # fmt: skip
     """Drive one vehicle along a route (seed §2.3.2–2.3.3) until it is done or ``max_steps``
     steps have been taken. Returns the number of steps taken (TRAJ rows written when
     ``record``). ``run`` (RUN), ``ledger`` (LEDGER) and ``acc`` (PHASE rows) are advanced.
+    ``powertrain`` False (a compile-time constant, see :func:`has_powertrain`): the vehicle
+    has the constant efficiency chain only (no battery model, engine or hybrid).
 
     The route driver accelerates within the traction limit, the comfort acceleration and the
     jerk limit; cruises at min(VL, limit) (braking downhill to hold it); optionally coasts
@@ -108,6 +124,13 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
     fc_eff = veh["fc_eff"]
     fc_gear = veh["fc_gear"]
     hy = hybrid_of(veh)
+    # the powertrain's switches: compile-time zeros for the constant efficiency chain (the
+    # buses and trains of the presets), so that the battery's, the engine's and the hybrids'
+    # code leaves the loop and the registers it held (demo trip kernel alone, same run: about
+    # 160 -> 150 µs; 10,000 demo variants on one thread about 1.5 -> 1.25 s)
+    e_on = e.on if powertrain else 0
+    g_on = g.on if powertrain else 0
+    hy_mode = hy.mode if powertrain else 0
     pgen = generator_power(hy, g)
     stage_v, stage_eta, nstage, curve_v, curve_f, ncurve = tables_of(veh, stages, curve)
     ng = grades.shape[0]
@@ -175,10 +198,10 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
                     break
             # the dwell's steps in a loop of their own: standing, nothing above changes
             while True:
-                voc, j_ocv = ocv(ocv_soc, ocv_v, nocv, soc, j_ocv) if e.on else (0.0, j_ocv)
+                voc, j_ocv = ocv(ocv_soc, ocv_v, nocv, soc, j_ocv) if e_on else (0.0, j_ocv)
                 t, dwell, soc, dtu, pbat, pfuel, weng = dwell_step(
-                    c, ledger, acc, record, t, dwell, dt, e, voc, soc, g, hy, fc_x, fc_eff,
-                    fc_gear, eta0)  # fmt: skip
+                    c, ledger, acc, record, powertrain, t, dwell, dt, e, voc, soc, g, hy, fc_x,
+                    fc_eff, fc_gear, eta0)  # fmt: skip
                 peak_bat = max(peak_bat, pbat)
                 if record:
                     # brakes hold the vehicle against gravity: shown as brake force, no work
@@ -227,11 +250,11 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
                                       ncurve, v)  # fmt: skip
         ph_s = ph
         voc = 0.0
-        if e.on and not coast:
+        if e_on and not coast:
             voc, j_ocv = ocv(ocv_soc, ocv_v, nocv, soc, j_ocv)
             ph_s, fcap = electric_limits(e, ph, voc, soc, v, a_cmd, vr, cosa, sina, dt, eta_v, fcap,
                                          crv, pgen)  # fmt: skip
-        elif e.on:
+        elif e_on:
             voc, j_ocv = ocv(ocv_soc, ocv_v, nocv, soc, j_ocv)
         v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, stalled = step_at(
             ph_s, eta_v, fcap, v, a_cmd, vr, True, coast, cosa, sina, dt, crv
@@ -244,7 +267,7 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
                 ph_s, eta_v, fcap, v, a_cmd, coast, cosa, dt, False, s, knots, gsin, ig, 0.0, False,
                 crv, True)  # fmt: skip
         if stalled:  # (an empty battery gives no traction: that is the cause then)
-            status = STATUS_BATTERY_EMPTY if e.on and soc <= 1e-6 else STATUS_STALLED
+            status = STATUS_BATTERY_EMPTY if e_on and soc <= 1e-6 else STATUS_STALLED
             stallpos = s
             done = True
             break
@@ -262,19 +285,19 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
             phase = PH_ACCEL if v1 > v else PH_CRUISE
         if phase == PH_CRUISE and ft == 0.0 and fb + feb == 0.0 and v1 < v:
             phase = PH_COAST
-        a = (v1 - v) * inv_dt if dtu == dt else (v1 - v) / dtu
+        a = (v1 - v) * inv_dt if dtu == dt else quotient(v1 - v, dtu)
         # a recorded steady cruise: the state (v, a, no latch, not coasting) is exactly the one
         # this step started from, so the next steps repeat this one until a rule that depends
         # on the position can act (see below); no battery or hybrid state changes with them
         again = (REPEAT_CRUISE and record and phase == PH_CRUISE and best_kind == 0
                  and latch_in == 0 and latch == 0 and not coasting_in and not crossing
-                 and v1 == v and a == a_prev and ds > 0.0 and e.on == 0
-                 and hy.mode == 0)  # fmt: skip
+                 and v1 == v and a == a_prev and ds > 0.0 and e_on == 0
+                 and hy_mode == 0)  # fmt: skip
         if (
             not record
             and phase == PH_CRUISE
             and best_kind == 0
-            and hy.mode == 0
+            and hy_mode == 0
             and abs(a_prev) < 1e-9
             and abs(v1 - vlim) <= 1e-9 * vlim
             and ds > 0.0
@@ -286,9 +309,11 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
                 dtu *= nrep
                 a = 0.0
         regen0 = ledger["regen"]
-        fb, feb, soc, pbat, pfuel, weng = book_powertrain(
-            e, g, hy, ledger, voc, soc, fc_x, fc_eff, fc_gear, ds, dtu, ft, fb, feb, eta,
-            v <= 0.0 and v1 <= 0.0, v, v1)  # fmt: skip
+        pbat = pfuel = weng = 0.0  # (book_powertrain's for the constant efficiency chain)
+        if powertrain:
+            fb, feb, soc, pbat, pfuel, weng = book_powertrain(
+                e, g, hy, ledger, voc, soc, fc_x, fc_eff, fc_gear, ds, dtu, ft, fb, feb, eta,
+                v <= 0.0 and v1 <= 0.0, v, v1)  # fmt: skip
         book(c, ledger, acc, phase, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta)
         prec = (ledger["regen"] - regen0) / dtu if record else 0.0  # regenerated power, W
         if soc < SOC_FLOOR and status == STATUS_OK:  # drawn below empty
@@ -335,7 +360,7 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
                 or (ig + 1 < ng and s + ds > knots[ig + 1])
             ):
                 break
-            if g.on:  # without battery and hybrid, book_powertrain books the engine's fuel
+            if g_on:  # without battery and hybrid, book_powertrain books the engine's fuel
                 book_engine(g, ledger, fc_x, fc_eff, fc_gear, ds, dtu, ft, eta, False, v1, v1)
             book(c, ledger, acc, phase, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta)
             t += dtu
@@ -369,23 +394,55 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
     return k
 
 
+def has_powertrain(vehs: np.ndarray) -> bool:
+    """True when a VEHICLE record (or any row of packed ones) has a battery model, an engine
+    or a hybrid; False for the constant efficiency chain only (the buses and trains of the
+    presets): the vehicles the ``*_chain`` entry points run. (One trip reads the fields of
+    its record: 2 µs, where ``np.any`` over the field views took 13 µs.)"""
+    if vehs.shape[0] == 1:
+        veh = vehs[0]
+        return bool(veh["ev_on"] or veh["fc_on"] or veh["hy_mode"])
+    return bool(vehs["ev_on"].any() or vehs["fc_on"].any() or vehs["hy_mode"].any())
+
+
 # The entry points from Python (one trip, a continued chunk, a parallel batch) have the same
 # shape in both trip kernels on purpose: numba compiles an entry point for its own argument
-# list (the route's line records, the cycle's samples), so each kernel keeps its own.
-@njit(cache=True)
-def route_trip(vehs, stages, curves, motors, drvs, grades, limits, stops, dt, v0, runs, ledgers,
-               accs, traj, max_steps):  # fmt: skip
-    """The first chunk of one recorded trip from Python with the first vehicle of the packed
-    arrays: starts the fresh RUN record at speed v0 (m/s) and writes the initial TRAJ row 0
-    (:func:`~tractive.drive._kernel_common.start_trip`), then runs :func:`route_run` into the
-    rows after it (:func:`route_chunk` continues); returns the steps taken."""
+# list (the route's line records, the cycle's samples), so each kernel keeps its own. Each
+# comes twice, the general one and the ``*_chain`` one for vehicles without a powertrain model
+# (:func:`has_powertrain`, chosen in Python): each passes ``powertrain`` to route_run as a
+# constant, so LLVM compiles a loop of its own for the chain, without the battery's, engine's
+# and hybrids' code and the registers it held (demo trip kernel ~6-10 % faster, 10,000 demo
+# variants ~15-19 %, same run), and each entry compiles on its first call only (one loop,
+# not both, for the first `tractive demo`).
+@njit(cache=True, inline="always")
+def _start(vehs, stages, grades, limits, runs, traj, v0):
+    """Starts the fresh RUN record of the first vehicle at speed v0 (m/s) and writes the
+    initial TRAJ row 0 (:func:`~tractive.drive._kernel_common.start_trip`)."""
     veh = vehs[0]
     stage0 = stages[0, 0]
     vlim = min(veh["vl"], limits[0]["v"])
     start_trip(veh, runs[0], traj, v0, grades[0]["grade"], grades[0]["cos"], vlim, vlim,
                stage0["v"] if veh["nstage"] == 0 else stage0["eta"])  # fmt: skip
-    return route_run(veh, stages[0], curves[0], motors, drvs[0], grades, limits, stops, dt,
-                     runs[0], ledgers[0], accs[0], traj[1:], True, max_steps)  # fmt: skip
+
+
+@njit(cache=True)
+def route_trip(vehs, stages, curves, motors, drvs, grades, limits, stops, dt, v0, runs, ledgers,
+               accs, traj, max_steps):  # fmt: skip
+    """The first chunk of one recorded trip from Python with the first vehicle of the packed
+    arrays: starts the run (:func:`_start`), then runs :func:`route_run` into the rows after
+    row 0 (:func:`route_chunk` continues); returns the steps taken."""
+    _start(vehs, stages, grades, limits, runs, traj, v0)
+    return route_run(vehs[0], stages[0], curves[0], motors, drvs[0], grades, limits, stops, dt,
+                     runs[0], ledgers[0], accs[0], traj[1:], True, max_steps, True)  # fmt: skip
+
+
+@njit(cache=True)
+def route_trip_chain(vehs, stages, curves, motors, drvs, grades, limits, stops, dt, v0, runs,
+                     ledgers, accs, traj, max_steps):  # fmt: skip
+    """:func:`route_trip` for a vehicle without a powertrain model (:func:`has_powertrain`)."""
+    _start(vehs, stages, grades, limits, runs, traj, v0)
+    return route_run(vehs[0], stages[0], curves[0], motors, drvs[0], grades, limits, stops, dt,
+                     runs[0], ledgers[0], accs[0], traj[1:], True, max_steps, False)  # fmt: skip
 
 
 @njit(cache=True)
@@ -394,7 +451,15 @@ def route_chunk(vehs, stages, curves, motors, drvs, grades, limits, stops, dt, r
     """:func:`route_run` with records for the first vehicle of the packed arrays (one trip
     from Python); returns the steps taken."""
     return route_run(vehs[0], stages[0], curves[0], motors, drvs[0], grades, limits, stops, dt,
-                     runs[0], ledgers[0], accs[0], traj, True, max_steps)  # fmt: skip
+                     runs[0], ledgers[0], accs[0], traj, True, max_steps, True)  # fmt: skip
+
+
+@njit(cache=True)
+def route_chunk_chain(vehs, stages, curves, motors, drvs, grades, limits, stops, dt, runs,
+                      ledgers, accs, traj, max_steps):  # fmt: skip
+    """:func:`route_chunk` for a vehicle without a powertrain model (:func:`has_powertrain`)."""
+    return route_run(vehs[0], stages[0], curves[0], motors, drvs[0], grades, limits, stops, dt,
+                     runs[0], ledgers[0], accs[0], traj, True, max_steps, False)  # fmt: skip
 
 
 @njit(cache=True, parallel=True)
@@ -405,4 +470,13 @@ def route_many(vehs, stages, curves, motors, drvs, grades, limits, stops, dt, ru
     advances runs, ledgers and accs."""
     for i in prange(vehs.shape[0]):
         route_run(vehs[i], stages[i], curves[i], motors, drvs[0], grades, limits, stops, dt,
-                  runs[i], ledgers[i], accs[i], traj, False, max_steps)  # fmt: skip
+                  runs[i], ledgers[i], accs[i], traj, False, max_steps, True)  # fmt: skip
+
+
+@njit(cache=True, parallel=True)
+def route_many_chain(vehs, stages, curves, motors, drvs, grades, limits, stops, dt, runs, ledgers,
+                     accs, traj, max_steps):  # fmt: skip
+    """:func:`route_many` for vehicles without a powertrain model (:func:`has_powertrain`)."""
+    for i in prange(vehs.shape[0]):
+        route_run(vehs[i], stages[i], curves[i], motors, drvs[0], grades, limits, stops, dt,
+                  runs[i], ledgers[i], accs[i], traj, False, max_steps, False)  # fmt: skip

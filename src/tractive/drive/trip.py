@@ -22,7 +22,13 @@ from tractive.drive.cycles import DriveCycle, load_cycle, warn_coarse_step
 from tractive.drive.options import DriverOptions, Scheme, check_dt, dt_checked
 from tractive.drive.result import Trip
 from tractive.drive.route import Route, load_route
-from tractive.drive.route_kernel import route_chunk, route_trip
+from tractive.drive.route_kernel import (
+    has_powertrain,
+    route_chunk,
+    route_chunk_chain,
+    route_trip,
+    route_trip_chain,
+)
 from tractive.errors import InfeasibleError, ParameterError
 from tractive.physics import records as R
 from tractive.physics.vehicle import Vehicle, load_vehicle
@@ -164,14 +170,17 @@ def simulate(
     line = R.pack_route(rt)
     drv = R.pack_driver(opts)
     run, led, acc = _zeroed_runs()
+    general = has_powertrain(vr.params)
+    trip_kernel = route_trip if general else route_trip_chain
+    chunk_kernel = route_chunk if general else route_chunk_chain
 
     def step(traj: np.ndarray, first: bool, n: int) -> tuple[int, bool]:
         if first:  # the kernel starts the run and writes the initial row
-            k = route_trip(vr.params, vr.stages, vr.curve, vr.motors, drv, *line, dt, v0, run,
-                           led, acc, traj, n)  # fmt: skip
+            k = trip_kernel(vr.params, vr.stages, vr.curve, vr.motors, drv, *line, dt, v0, run,
+                            led, acc, traj, n)  # fmt: skip
         else:
-            k = route_chunk(vr.params, vr.stages, vr.curve, vr.motors, drv, *line, dt, run, led,
-                            acc, traj, n)  # fmt: skip
+            k = chunk_kernel(vr.params, vr.stages, vr.curve, vr.motors, drv, *line, dt, run, led,
+                             acc, traj, n)  # fmt: skip
         return k, bool(run["done"][0])
 
     est = int(_estimate_steps(veh, rt, dt))
