@@ -53,10 +53,15 @@ def split(fn: Callable[[], Any], repeat: int = 7) -> tuple[float, float, int]:
 
         return call
 
-    names = ("route_trip", "route_chunk", "cycle_trip")
+    # the route's entry points are module names of the trip module, the cycle's one per kind
+    # in TRIP_ENTRIES (the same dict object there): both wrapped for the call
+    names = ("route_trip", "route_trip_chain", "route_chunk", "route_chunk_chain")
     saved = [getattr(_trip, name) for name in names]
+    entries = dict(_trip.TRIP_ENTRIES)
     for name, kernel in zip(names, saved, strict=True):
         setattr(_trip, name, timed(kernel))
+    for kind, kernel in entries.items():
+        _trip.TRIP_ENTRIES[kind] = timed(kernel)
     whole, alone, steps = [], [], 0
     try:
         for _ in range(repeat):
@@ -69,6 +74,7 @@ def split(fn: Callable[[], Any], repeat: int = 7) -> tuple[float, float, int]:
     finally:
         for name, kernel in zip(names, saved, strict=True):
             setattr(_trip, name, kernel)
+        _trip.TRIP_ENTRIES.update(entries)
     return min(whole), min(alone), steps
 
 

@@ -170,3 +170,50 @@ def test_repeated_cruise_steps_are_the_full_steps(vehicle: str, coast: float) ->
         np.testing.assert_array_equal(got, want)
     for got, want in zip(compiled, full, strict=True):
         np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("vehicle", "kind"),
+    [("series-hybrid-car", "KIND_SERIES"), ("hybrid-car", "KIND_PARALLEL"),
+     ("bev-car", "KIND_GENERAL"), ("petrol-car", "KIND_GENERAL"), ("car", "KIND_GENERAL")],
+)  # fmt: skip
+def test_a_hybrids_own_cycle_loop_gives_the_general_loops_results(vehicle: str, kind: str) -> None:
+    """kernel_kind sends a series or parallel hybrid to the loop compiled for it alone
+    (cycle_trip_series, cycle_trip_parallel, cycle_many_*: follow_cycle's and
+    follow_cycle_many's choice); on UDDS and a graded trace its trajectory, run, ledger and
+    phase totals equal those of the general loop (cycle_trip) to roundings (1e-9, the
+    tolerance of the golden and reference tests: with fastmath "arcp" each loop's LLVM shares
+    the reciprocals of its own basic blocks; measured ≤ 5e-11 absolute), and so do the
+    batch's entries."""
+    from tractive.drive import cycle_kernel as CK
+
+    veh = T.preset(vehicle)
+    vr = R.pack_vehicle(veh)
+    assert CK.kernel_kind(vr.params) == getattr(CK, kind)
+    assert CK.TRIP_ENTRIES[getattr(CK, kind)] is not CK.cycle_trip or kind == "KIND_GENERAL"
+    drv = R.pack_driver(DriverOptions())
+    hill = T.DriveCycle(np.arange(0.0, 121.0, 10.0),
+                        np.array([0, 8, 14, 14, 9, 0, 0, 6, 12, 12, 5, 0, 0.0]),
+                        np.array([0.04, 0.04, -0.03, -0.03, 0.0, 0.02, 0.02, -0.05, 0.01, 0.0,
+                                  0.0, 0.0, 0.0]), name="hill")  # fmt: skip
+    for cyc in (T.load_cycle("udds"), hill):
+        samples = R.pack_cycle(cyc)
+        n = int(np.ceil(samples["t"][-1])) + 2
+        out = []
+        for kernel in (CK.cycle_trip, CK.TRIP_ENTRIES[getattr(CK, kind)]):
+            run, led, acc = R.new_runs(1, 0.0, vr.params)
+            traj = np.zeros(n + 1, dtype=R.TRAJ)
+            k = kernel(vr.params, vr.stages, vr.curve, vr.motors, drv, samples, 1.0, run, led,
+                       acc, traj, n)  # fmt: skip
+            out.append((R.as_floats(traj[: k + 1], R.NREC), R.as_floats(led, R.NLEDGER),
+                        R.as_floats(acc, R.NACC),
+                        np.array([run[f] for f in R.RUN.names], dtype=float)))  # fmt: skip
+        for a, b in zip(*out, strict=True):
+            np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-9)
+        many = []
+        for kernel in (CK.cycle_many, CK.MANY_ENTRIES[getattr(CK, kind)]):
+            runs, leds, accs = R.new_runs(1, float(samples["v"][0]), vr.params)
+            kernel(vr.params, vr.stages, vr.curve, vr.motors, drv, samples, 1.0, runs, leds, accs,
+                   np.zeros(1, dtype=R.TRAJ), n)  # fmt: skip
+            many.append(R.as_floats(leds, R.NLEDGER))
+        np.testing.assert_allclose(many[0], many[1], rtol=1e-9, atol=1e-9)

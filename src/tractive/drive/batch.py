@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from tractive._progress import terminal_bar
-from tractive.drive.cycle_kernel import cycle_many
+from tractive.drive.cycle_kernel import MANY_ENTRIES, kernel_kind
 from tractive.drive.cycles import DriveCycle, load_cycle, warn_coarse_step
 from tractive.drive.options import DriverOptions, check_dt
 from tractive.drive.result import (
@@ -208,8 +208,9 @@ def follow_cycle_many(
     samples = R.pack_cycle(cyc)
     runs, leds, accs = R.new_runs(n, float(samples["v"][0]), vr.params)
     max_steps = int(np.ceil(samples["t"][-1] / dt)) + 2
-    cycle_many(vr.params, vr.stages, vr.curve, vr.motors, R.pack_driver(DriverOptions()), samples,
-               dt, runs, leds, accs, _SCRATCH, max_steps)  # fmt: skip
+    kernel = MANY_ENTRIES[kernel_kind(vr.params)]  # the loop of its kind (a hybrid's own)
+    kernel(vr.params, vr.stages, vr.curve, vr.motors, R.pack_driver(DriverOptions()), samples,
+           dt, runs, leds, accs, _SCRATCH, max_steps)  # fmt: skip
     return _table(vr, runs, leds, vs, fields, label, "cycle", cyc.distance)
 
 

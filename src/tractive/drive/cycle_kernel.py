@@ -4,10 +4,13 @@
 STAGE, CURVE, the fleet's MOTOR maps and DRIVER records), advancing a RUN record and booking
 into LEDGER and PHASE records, optionally recording TRAJ rows (:mod:`tractive.physics.records`).
 :func:`cycle_trip` runs one recorded trip for Python (its start included), :func:`cycle_chunk`
-continues a run; :func:`cycle_many` runs many in parallel.
+continues a run; :func:`cycle_many` runs many in parallel; one trip and the batch have twins
+for the series and the parallel hybrid (:func:`kernel_kind`).
 """
 
 from __future__ import annotations
+
+import numpy as np
 
 from tractive.physics.records import (
     PH_ACCEL,
@@ -46,12 +49,21 @@ traction_limits = _C.traction_limits
 electric_of = _C.electric_of
 electric_limits = _C.electric_limits
 book_powertrain = _H.book_powertrain
+book_series = _H.book_series
+book_parallel = _H.book_parallel
 hybrid_of = _H.hybrid_of
 generator_power = _H.generator_power
 ocv = _C.ocv
 combustion_of = _C.combustion_of
 start_trip = _C.start_trip
 G = _C.G
+
+KIND_GENERAL = 0
+"""cycle_run's loop for any vehicle."""
+KIND_SERIES = 1
+"""cycle_run's loop for series hybrids only (VEHICLE ``hy_mode`` 1)."""
+KIND_PARALLEL = 2
+"""cycle_run's loop for parallel hybrids only (``hy_mode`` 2)."""
 
 
 @njit(cache=True, inline="always")
@@ -80,7 +92,7 @@ def _phase_of(v, v1, ft, fb, feb):
 # takes the same flags.
 @njit(cache=True, fastmath={"arcp", "contract"}, error_model="numpy")
 def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, traj, record,
-              max_steps):  # fmt: skip
+              max_steps, kind=KIND_GENERAL):  # fmt: skip
     """Follow a prescribed speed trace v(t) (drive-cycle mode) for up to ``max_steps`` steps.
 
     At each step the demanded acceleration is the one that reaches the trace speed at the end of
@@ -89,6 +101,8 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
     (2 mi/h, the EPA tolerance) is flagged (TRAJ ``feas`` = 0), counted in RUN ``missed`` and
     sets the status ``STATUS_TRACE_MISSED``; RUN ``deficit`` keeps the largest trace speed −
     vehicle speed. The vehicle goes on from the speed it reached. Returns the steps taken.
+    ``kind`` (a constant of the entry point, :func:`kernel_kind`): ``KIND_SERIES`` and
+    ``KIND_PARALLEL`` compile the loop of that hybrid alone, ``KIND_GENERAL`` any vehicle.
     """
     # The same prologue as the other trip kernel's, deliberately spelt out in each: the records
     # are read into scalars and namedtuples once (kept in registers), and the arrays stay plain
@@ -106,6 +120,7 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
     fc_gear = veh["fc_gear"]
     hy = hybrid_of(veh)
     pgen = generator_power(hy, g)
+    e_on = e.on if kind == KIND_GENERAL else 1  # (a hybrid has its battery and motor)
     stage_v, stage_eta, nstage, curve_v, curve_f, ncurve = tables_of(veh, stages, curve)
     n = samples.shape[0]
     st = samples["t"]
@@ -164,7 +179,7 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
         a_cmd = (vt - v) * r_h
         vr = v if ph.euler else 0.5 * (v + vt)  # resistance_speed(ph, v, a_cmd, h), no division
         voc = 0.0
-        if e.on:
+        if e_on:
             voc, j_ocv = ocv(ocv_soc, ocv_v, nocv, soc, j_ocv)
         crossing = graded_trace and ig + 1 < n and st[ig + 1] < t1
         dh = 0.0
@@ -180,7 +195,7 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
                 stage_v, stage_eta, nstage, ph.fmax, curve_v, curve_f, ncurve, v
             )
             ph_s = ph
-            if e.on:
+            if e_on:
                 ph_s, fcap = electric_limits(e, ph, voc, soc, v, a_cmd, vr, cosa, sina, h, eta0,
                                              fcap, 0.0, pgen)  # fmt: skip
             v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, _stalled = step_at(
@@ -205,9 +220,20 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
             deficit = vt - v1
         phase = _phase_of(v, v1, ft, fb, feb)
         regen0 = ledger["regen"]
-        fb, feb, soc, pbat, pfuel, weng = book_powertrain(
-            e, g, hy, ledger, voc, soc, fc_x, fc_eff, fc_gear, ds, dtu, ft, fb, feb, eta,
-            phase == PH_DWELL, v, v1)  # fmt: skip
+        if kind == KIND_SERIES:  # book_powertrain's branch of the hybrid, alone in its loop
+            weng = 0.0
+            fb, feb, soc, pbat, pfuel = book_series(e, g, hy, ledger, fc_x, fc_eff, voc, soc,
+                                                    ds, dtu, ft, fb, feb, eta,
+                                                    phase == PH_DWELL)  # fmt: skip
+        elif kind == KIND_PARALLEL:
+            weng = 0.0
+            fb, feb, soc, pbat, pfuel = book_parallel(e, g, hy, ledger, fc_x, fc_eff, voc, soc,
+                                                      ds, dtu, ft, fb, feb, eta,
+                                                      phase == PH_DWELL)  # fmt: skip
+        else:
+            fb, feb, soc, pbat, pfuel, weng = book_powertrain(
+                e, g, hy, ledger, voc, soc, fc_x, fc_eff, fc_gear, ds, dtu, ft, fb, feb, eta,
+                phase == PH_DWELL, v, v1)  # fmt: skip
         book(c, ledger, acc, phase, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta)
         if soc < SOC_FLOOR:  # drawn below empty (the auxiliaries, from an empty battery)
             status = STATUS_BATTERY_EMPTY
@@ -242,9 +268,36 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
     return k
 
 
+def kernel_kind(vehs: np.ndarray) -> int:
+    """The loop a VEHICLE record (or all rows of packed ones) runs in: ``KIND_SERIES`` or
+    ``KIND_PARALLEL`` when every row is that hybrid, else ``KIND_GENERAL``. (One trip reads
+    the fields of its record: a few µs less than ``np.all`` over the field views.)"""
+    if vehs.shape[0] == 1:
+        mode = int(vehs[0]["hy_mode"]) if vehs[0]["ev_on"] else 0
+    else:
+        modes = vehs["hy_mode"]
+        mode = int(modes[0]) if (modes == modes[0]).all() and vehs["ev_on"].all() else 0
+    return KIND_SERIES if mode == 1 else KIND_PARALLEL if mode == 2 else KIND_GENERAL
+
+
 # The entry points from Python (one trip, a continued chunk, a parallel batch) have the same
 # shape in both trip kernels on purpose: numba compiles an entry point for its own argument
-# list (the route's line records, the cycle's samples), so each kernel keeps its own.
+# list (the route's line records, the cycle's samples), so each kernel keeps its own. One trip
+# and the batch come once per kind (kernel_kind, chosen in Python): each passes its kind to
+# cycle_run as a constant, so LLVM compiles the loop of a series or a parallel hybrid without
+# the other powertrains' code and the registers it held (series-hybrid-car UDDS kernel alone
+# about 8 % faster, same run), and each compiles on its first call only.
+@njit(cache=True, inline="always")
+def _trip(vehs, stages, curves, motors, drvs, samples, dt, runs, ledgers, accs, traj, max_steps,
+          kind):  # fmt: skip
+    s0 = samples[0]
+    v0 = s0["v"]
+    start_trip(vehs[0], runs[0], traj, v0, s0["grade"], s0["cos"], vehs[0]["vl"], v0,
+               stages[0, 0]["eta"])  # fmt: skip
+    return cycle_run(vehs[0], stages[0], curves[0], motors, drvs[0], samples, dt, runs[0],
+                     ledgers[0], accs[0], traj[1:], True, max_steps, kind)  # fmt: skip
+
+
 @njit(cache=True)
 def cycle_trip(vehs, stages, curves, motors, drvs, samples, dt, runs, ledgers, accs, traj,
                max_steps):  # fmt: skip
@@ -252,12 +305,24 @@ def cycle_trip(vehs, stages, curves, motors, drvs, samples, dt, runs, ledgers, a
     fresh RUN record at the trace's first speed and writes the initial TRAJ row 0
     (:func:`~tractive.drive._kernel_common.start_trip`), then runs :func:`cycle_run` into the
     rows after it; returns the steps taken."""
-    s0 = samples[0]
-    v0 = s0["v"]
-    start_trip(vehs[0], runs[0], traj, v0, s0["grade"], s0["cos"], vehs[0]["vl"], v0,
-               stages[0, 0]["eta"])  # fmt: skip
-    return cycle_run(vehs[0], stages[0], curves[0], motors, drvs[0], samples, dt, runs[0],
-                     ledgers[0], accs[0], traj[1:], True, max_steps)  # fmt: skip
+    return _trip(vehs, stages, curves, motors, drvs, samples, dt, runs, ledgers, accs, traj,
+                 max_steps, KIND_GENERAL)  # fmt: skip
+
+
+@njit(cache=True)
+def cycle_trip_series(vehs, stages, curves, motors, drvs, samples, dt, runs, ledgers, accs, traj,
+                      max_steps):  # fmt: skip
+    """:func:`cycle_trip` of a series hybrid (``KIND_SERIES``)."""
+    return _trip(vehs, stages, curves, motors, drvs, samples, dt, runs, ledgers, accs, traj,
+                 max_steps, KIND_SERIES)  # fmt: skip
+
+
+@njit(cache=True)
+def cycle_trip_parallel(vehs, stages, curves, motors, drvs, samples, dt, runs, ledgers, accs,
+                        traj, max_steps):  # fmt: skip
+    """:func:`cycle_trip` of a parallel hybrid (``KIND_PARALLEL``)."""
+    return _trip(vehs, stages, curves, motors, drvs, samples, dt, runs, ledgers, accs, traj,
+                 max_steps, KIND_PARALLEL)  # fmt: skip
 
 
 @njit(cache=True)
@@ -277,3 +342,29 @@ def cycle_many(vehs, stages, curves, motors, drvs, samples, dt, runs, ledgers, a
     for i in prange(vehs.shape[0]):
         cycle_run(vehs[i], stages[i], curves[i], motors, drvs[0], samples, dt, runs[i],
                   ledgers[i], accs[i], traj, False, max_steps)  # fmt: skip
+
+
+@njit(cache=True, parallel=True)
+def cycle_many_series(vehs, stages, curves, motors, drvs, samples, dt, runs, ledgers, accs, traj,
+                      max_steps):  # fmt: skip
+    """:func:`cycle_many` of series hybrids (``KIND_SERIES``)."""
+    for i in prange(vehs.shape[0]):
+        cycle_run(vehs[i], stages[i], curves[i], motors, drvs[0], samples, dt, runs[i],
+                  ledgers[i], accs[i], traj, False, max_steps, KIND_SERIES)  # fmt: skip
+
+
+@njit(cache=True, parallel=True)
+def cycle_many_parallel(vehs, stages, curves, motors, drvs, samples, dt, runs, ledgers, accs,
+                        traj, max_steps):  # fmt: skip
+    """:func:`cycle_many` of parallel hybrids (``KIND_PARALLEL``)."""
+    for i in prange(vehs.shape[0]):
+        cycle_run(vehs[i], stages[i], curves[i], motors, drvs[0], samples, dt, runs[i],
+                  ledgers[i], accs[i], traj, False, max_steps, KIND_PARALLEL)  # fmt: skip
+
+
+TRIP_ENTRIES = {KIND_GENERAL: cycle_trip, KIND_SERIES: cycle_trip_series,
+                KIND_PARALLEL: cycle_trip_parallel}  # fmt: skip
+"""The one-trip entry point of each :func:`kernel_kind`."""
+MANY_ENTRIES = {KIND_GENERAL: cycle_many, KIND_SERIES: cycle_many_series,
+                KIND_PARALLEL: cycle_many_parallel}  # fmt: skip
+"""The batch entry point of each :func:`kernel_kind`."""

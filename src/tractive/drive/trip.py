@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from tractive.drive.cycle_kernel import cycle_trip
+from tractive.drive.cycle_kernel import TRIP_ENTRIES, kernel_kind
 from tractive.drive.cycles import DriveCycle, load_cycle, warn_coarse_step
 from tractive.drive.options import DriverOptions, Scheme, check_dt, dt_checked
 from tractive.drive.result import Trip
@@ -227,8 +227,9 @@ def follow_cycle(
     run, led, acc = _zeroed_runs()
     n = math.ceil(_cycle_end(cyc, samples) / dt) + 2
     traj = np.empty(n + 1, dtype=R.TRAJ)  # row 0: the initial record, then the kernel's rows
-    k = cycle_trip(vr.params, vr.stages, vr.curve, vr.motors, R.pack_driver(opts), samples, dt,
-                   run, led, acc, traj, n)  # fmt: skip
+    kernel = TRIP_ENTRIES[kernel_kind(vr.params)]  # the loop of its kind (a hybrid's own)
+    k = kernel(vr.params, vr.stages, vr.curve, vr.motors, R.pack_driver(opts), samples, dt, run,
+               led, acc, traj, n)  # fmt: skip
     return Trip(veh, traj[: k + 1], run, led, acc[0], "cycle", cycle=cyc, dt=dt, scheme=scheme,
                 head_wind=opts.head_wind)  # fmt: skip
 
