@@ -23,8 +23,9 @@ from typing import Any
 import numpy as np
 from trip_vs_base import TEN_KM
 
-import tractive.drive.trip as _trip
 from tractive import Route, follow_cycle, follow_cycle_many, simulate, simulate_many
+from tractive.drive import cycle_kernel as CK
+from tractive.drive import route_kernel as RK
 
 
 def best_of(fn, repeat: int = 7) -> float:  # type: ignore[no-untyped-def]
@@ -53,15 +54,13 @@ def split(fn: Callable[[], Any], repeat: int = 7) -> tuple[float, float, int]:
 
         return call
 
-    # the route's entry points are module names of the trip module, the cycle's one per kind
-    # in TRIP_ENTRIES (the same dict object there): both wrapped for the call
-    names = ("route_trip", "route_trip_chain", "route_chunk", "route_chunk_chain")
-    saved = [getattr(_trip, name) for name in names]
-    entries = dict(_trip.TRIP_ENTRIES)
-    for name, kernel in zip(names, saved, strict=True):
-        setattr(_trip, name, timed(kernel))
-    for kind, kernel in entries.items():
-        _trip.TRIP_ENTRIES[kind] = timed(kernel)
+    # the entry points of one trip, by the loop's kind, in the kernels' dicts (the objects the
+    # trip module reads): each wrapped for the call
+    tables = (RK.TRIP_ENTRIES, RK.CHUNK_ENTRIES, CK.TRIP_ENTRIES)
+    saved = [dict(table) for table in tables]
+    for table in tables:
+        for kind, kernel in list(table.items()):
+            table[kind] = timed(kernel)
     whole, alone, steps = [], [], 0
     try:
         for _ in range(repeat):
@@ -72,9 +71,8 @@ def split(fn: Callable[[], Any], repeat: int = 7) -> tuple[float, float, int]:
             alone.append(spent[0])
             steps = int(spent[1])
     finally:
-        for name, kernel in zip(names, saved, strict=True):
-            setattr(_trip, name, kernel)
-        _trip.TRIP_ENTRIES.update(entries)
+        for table, kept in zip(tables, saved, strict=True):
+            table.update(kept)
     return min(whole), min(alone), steps
 
 

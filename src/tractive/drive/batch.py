@@ -15,7 +15,8 @@ import numpy as np
 import pandas as pd
 
 from tractive._progress import terminal_bar
-from tractive.drive.cycle_kernel import MANY_ENTRIES, kernel_kind
+from tractive.drive import cycle_kernel as CK
+from tractive.drive import route_kernel as RK
 from tractive.drive.cycles import DriveCycle, load_cycle, warn_coarse_step
 from tractive.drive.options import DriverOptions, check_dt
 from tractive.drive.result import (
@@ -28,7 +29,6 @@ from tractive.drive.result import (
     short_of,
 )
 from tractive.drive.route import Route, load_route
-from tractive.drive.route_kernel import has_powertrain, route_many, route_many_chain
 from tractive.drive.trip import check_initial_speed, follow_cycle, time_out_unfinished
 from tractive.drive.trip_columns import NO_PLUG
 from tractive.errors import ParameterError
@@ -181,7 +181,7 @@ def simulate_many(
     runs, leds, accs = R.new_runs(n, v0, vr.params)
     max_steps = int(opts.max_time / dt) + 10
     step = n if progress is False else max(1, -(-n // 20))
-    kernel = route_many if has_powertrain(vr.params) else route_many_chain
+    kernel = RK.MANY_ENTRIES[RK.has_powertrain(vr.params)]  # the loop of its kind
     with _ticker(progress, "variants", n) as tick:
         for a in range(0, n, step):
             b = min(a + step, n)
@@ -208,7 +208,7 @@ def follow_cycle_many(
     samples = R.pack_cycle(cyc)
     runs, leds, accs = R.new_runs(n, float(samples["v"][0]), vr.params)
     max_steps = int(np.ceil(samples["t"][-1] / dt)) + 2
-    kernel = MANY_ENTRIES[kernel_kind(vr.params)]  # the loop of its kind (a hybrid's own)
+    kernel = CK.MANY_ENTRIES[CK.kernel_kind(vr.params)]  # the loop of its kind (a hybrid's own)
     kernel(vr.params, vr.stages, vr.curve, vr.motors, R.pack_driver(DriverOptions()), samples,
            dt, runs, leds, accs, _SCRATCH, max_steps)  # fmt: skip
     return _table(vr, runs, leds, vs, fields, label, "cycle", cyc.distance)

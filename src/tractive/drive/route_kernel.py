@@ -480,3 +480,11 @@ def route_many_chain(vehs, stages, curves, motors, drvs, grades, limits, stops, 
     for i in prange(vehs.shape[0]):
         route_run(vehs[i], stages[i], curves[i], motors, drvs[0], grades, limits, stops, dt,
                   runs[i], ledgers[i], accs[i], traj, False, max_steps, False)  # fmt: skip
+
+
+TRIP_ENTRIES = {True: route_trip, False: route_trip_chain}
+"""The one-trip entry point by :func:`has_powertrain` (as the cycle follower's by its kind)."""
+CHUNK_ENTRIES = {True: route_chunk, False: route_chunk_chain}
+"""The continuing entry point by :func:`has_powertrain`."""
+MANY_ENTRIES = {True: route_many, False: route_many_chain}
+"""The batch entry point by :func:`has_powertrain`."""

@@ -17,18 +17,12 @@ from typing import Any
 
 import numpy as np
 
-from tractive.drive.cycle_kernel import TRIP_ENTRIES, kernel_kind
+from tractive.drive import cycle_kernel as CK
+from tractive.drive import route_kernel as RK
 from tractive.drive.cycles import DriveCycle, load_cycle, warn_coarse_step
 from tractive.drive.options import DriverOptions, Scheme, check_dt, dt_checked
 from tractive.drive.result import Trip
 from tractive.drive.route import Route, load_route
-from tractive.drive.route_kernel import (
-    has_powertrain,
-    route_chunk,
-    route_chunk_chain,
-    route_trip,
-    route_trip_chain,
-)
 from tractive.errors import InfeasibleError, ParameterError
 from tractive.physics import records as R
 from tractive.physics.vehicle import Vehicle, load_vehicle
@@ -170,9 +164,8 @@ def simulate(
     line = R.pack_route(rt)
     drv = R.pack_driver(opts)
     run, led, acc = _zeroed_runs()
-    general = has_powertrain(vr.params)
-    trip_kernel = route_trip if general else route_trip_chain
-    chunk_kernel = route_chunk if general else route_chunk_chain
+    general = RK.has_powertrain(vr.params)  # the loop of its kind (the chain's own)
+    trip_kernel, chunk_kernel = RK.TRIP_ENTRIES[general], RK.CHUNK_ENTRIES[general]
 
     def step(traj: np.ndarray, first: bool, n: int) -> tuple[int, bool]:
         if first:  # the kernel starts the run and writes the initial row
@@ -227,7 +220,7 @@ def follow_cycle(
     run, led, acc = _zeroed_runs()
     n = math.ceil(_cycle_end(cyc, samples) / dt) + 2
     traj = np.empty(n + 1, dtype=R.TRAJ)  # row 0: the initial record, then the kernel's rows
-    kernel = TRIP_ENTRIES[kernel_kind(vr.params)]  # the loop of its kind (a hybrid's own)
+    kernel = CK.TRIP_ENTRIES[CK.kernel_kind(vr.params)]  # the loop of its kind (a hybrid's own)
     k = kernel(vr.params, vr.stages, vr.curve, vr.motors, R.pack_driver(opts), samples, dt, run,
                led, acc, traj, n)  # fmt: skip
     return Trip(veh, traj[: k + 1], run, led, acc[0], "cycle", cycle=cyc, dt=dt, scheme=scheme,
