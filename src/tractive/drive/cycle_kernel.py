@@ -331,7 +331,7 @@ def cycle_chunk(vehs, stages, curves, motors, drvs, samples, dt, runs, ledgers, 
     """:func:`cycle_run` with records for the first vehicle of the packed arrays; returns the
     steps taken."""
     return cycle_run(vehs[0], stages[0], curves[0], motors, drvs[0], samples, dt, runs[0],
-                     ledgers[0], accs[0], traj, True, max_steps)  # fmt: skip
+                     ledgers[0], accs[0], traj, True, max_steps, KIND_GENERAL)  # fmt: skip
 
 
 @njit(cache=True, parallel=True)
@@ -341,7 +341,7 @@ def cycle_many(vehs, stages, curves, motors, drvs, samples, dt, runs, ledgers, a
     no records (``traj``: one TRAJ row, never written)."""
     for i in prange(vehs.shape[0]):
         cycle_run(vehs[i], stages[i], curves[i], motors, drvs[0], samples, dt, runs[i],
-                  ledgers[i], accs[i], traj, False, max_steps)  # fmt: skip
+                  ledgers[i], accs[i], traj, False, max_steps, KIND_GENERAL)  # fmt: skip
 
 
 @njit(cache=True, parallel=True)

@@ -377,27 +377,23 @@ def _table_arrays(vehicles: Sequence[Vehicle]) -> tuple[np.ndarray, np.ndarray]:
 
 def pack_vehicles(fields: Mapping[str, Any], n: int, vehicles: Sequence[Vehicle]) -> VehicleRecord:
     """n vehicle records from vehicle fields (scalars or length-n arrays) and the vehicles
-    giving the tables (one vehicle: its tables for every row)."""
+    giving the tables (one vehicle: its tables for every row). Read-only as every packed input
+    (writeable and read-only are two numba signatures: two compilations)."""
     params = np.zeros(n, dtype=VEHICLE)
     for name, value in _columns(fields).items():
         params[name] = value
     stages, curve = _table_arrays(vehicles)
-    params["nstage"] = (
-        [len(v.stage_arrays()[0]) for v in vehicles]
-        if len(vehicles) > 1
-        else (len(vehicles[0].stage_arrays()[0]))
-    )
-    params["ncurve"] = (
-        [len(v.curve_arrays()[0]) for v in vehicles]
-        if len(vehicles) > 1
-        else (len(vehicles[0].curve_arrays()[0]))
-    )
+    # (one vehicle's table lengths broadcast to every row)
+    params["nstage"] = [len(v.stage_arrays()[0]) for v in vehicles]
+    params["ncurve"] = [len(v.curve_arrays()[0]) for v in vehicles]
     if len(vehicles) == 1 and n > 1:
         stages = np.ascontiguousarray(np.repeat(stages, n, axis=0))
         curve = np.ascontiguousarray(np.repeat(curve, n, axis=0))
     motors = pack_electric(params, vehicles)  # electric powertrains (and maps), if any
     pack_engine(params, vehicles)  # combustion engines, if any
-    return VehicleRecord(params, stages, curve, motors)
+    for a in (rec := VehicleRecord(params, stages, curve, motors)):
+        a.setflags(write=False)
+    return rec
 
 
 _PACKED: dict[int, VehicleRecord] = {}
@@ -409,8 +405,6 @@ def pack_vehicle(vehicle: Vehicle) -> VehicleRecord:
     rec = _PACKED.get(key)
     if rec is None:
         rec = pack_vehicles(vehicle.kernel_fields(), 1, [vehicle])
-        for a in rec:
-            a.setflags(write=False)
         _PACKED[key] = rec
         weakref.finalize(vehicle, _PACKED.pop, key, None)
     return rec
