@@ -15,7 +15,9 @@ base took 0.20 ms, a 10 km route with 17 stops at dt = 0.1 s <= 0.5 ms when it t
 goal). Each goal is scaled by base-today / base-then and printed beside the figures. The
 powertrain presets the base lacks (``bev-car``, ``petrol-car``, ``hybrid-car``,
 ``series-hybrid-car``) are compared with the base's ``car``, and 10,000 UDDS variants keep the
-issue's absolute goal of 1 s (no base figure was given for them).
+issue's absolute goal of 1 s (no base figure was given for them). The issue does not say which
+route its 10,000 variants ran; the goal is taken on the demo route, and 10,000 variants of the
+10 km route are printed beside it (no goal) for the other reading.
 
 Run: python benchmarks/trip_vs_base.py [--rounds 2] (under ``flock -x /tmp/bench.lock``)
 """
@@ -55,6 +57,7 @@ WORK: list[tuple[str, str, float | None, float | None]] = [
     ("ten-km", "10 km route, 17 stops, dt=0.1 s", 0.5e-3, 1.1e-3),
     ("demo", "demo trip (5.2 km, dt=0.1 s)", None, None),
     ("many-demo", "10,000 variants, demo route", 1.0, 2.3),
+    ("many-ten-km", "10,000 variants, 10 km route", None, None),
     ("many-udds-car", "10,000 variants on UDDS, car", 1.0, None),
     ("many-udds-bev-car", "10,000 variants on UDDS, bev-car", 1.0, None),
 ]
@@ -105,6 +108,9 @@ def worker() -> None:
             out[key] = (best_of(lambda: simulate("electric-bus", "demo-urban", dt=0.1), 100), "")
         elif key == "many-demo":
             fn = lambda: simulate_many("electric-bus", "demo-urban", dt=0.1, empty_mass=masses)  # noqa: E731
+            out[key] = (best_of(fn, 3), "")
+        elif key == "many-ten-km":
+            fn = lambda: simulate_many("electric-bus", ten, dt=0.1, empty_mass=masses)  # noqa: E731
             out[key] = (best_of(fn, 3), "")
         elif key == "many-udds-car":
             fn = lambda: follow_cycle_many("car", "udds", dt=1.0, rolling_coefficient=r0)  # noqa: E731
