@@ -166,3 +166,22 @@ def test_vehicles_without_a_powertrain_model_run_the_chain_loop_alike(vehicle, g
                     np.array([runs[f] for f in R.RUN.names], dtype=float)))  # fmt: skip
     for a, b in zip(*out, strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+def test_batches_pass_read_only_vehicle_arrays_as_single_trips_do():
+    """pack_vehicles (batches) gives read-only arrays as pack_vehicle (one trip) does, so that
+    a batch entry point compiles once for both callers (a writeable and a read-only argument
+    are two numba signatures, each a compilation of the whole loop): every signature of the
+    batch entries in this process takes read-only vehicle arrays."""
+    from tractive.drive import cycle_kernel as CK
+    from tractive.drive import route_kernel as RK
+
+    car = T.preset("car")
+    vr = R.pack_vehicles(car.kernel_fields(), 3, [car])
+    assert not any(a.flags.writeable for a in vr)
+    assert not any(a.flags.writeable for a in R.pack_vehicle(car))
+    follow_cycle_many("car", "udds", empty_mass=np.array([1200.0, 1400.0]))
+    simulate_many("electric-bus", "demo-urban", dt=0.5, empty_mass=np.array([12e3, 14e3]))
+    entries = [*CK.MANY_ENTRIES.values(), *RK.MANY_ENTRIES.values()]
+    sigs = [sig for entry in entries for sig in entry.signatures]
+    assert sigs and all(not sig[k].mutable for sig in sigs for k in range(4))
