@@ -11,13 +11,15 @@ work with up to three trees, each in a fresh interpreter with its own numba cach
 
 The goals of the issue were measured with the base: one UDDS ``follow_cycle`` <= 0.1 ms when the
 base took 0.20 ms, a 10 km route with 17 stops at dt = 0.1 s <= 0.5 ms when it took 1.1 ms,
-10,000 route variants <= 1 s when they took 1.8-2.3 s (the upper figure is used: the stricter
-goal). Each goal is scaled by base-today / base-then and printed beside the figures. The
-powertrain presets the base lacks (``bev-car``, ``petrol-car``, ``hybrid-car``,
-``series-hybrid-car``) are compared with the base's ``car``, and 10,000 UDDS variants keep the
-issue's absolute goal of 1 s (no base figure was given for them). The issue does not say which
-route its 10,000 variants ran; the goal is taken on the demo route, and 10,000 variants of the
-10 km route are printed beside it (no goal) for the other reading.
+10,000 route variants <= 1 s when they took 1.8-2.3 s. The single trips' goals are scaled by
+base-today / base-then (the machine's speed moves) and printed beside the figures. The 10,000
+route variants keep the absolute 1 s: the base's own figure today does not scale, since on the
+days its single trips ran at the issue's figures (UDDS 0.18-0.21 ms, 10 km 0.82-0.95 ms) its
+10,000 variants took 0.53-0.71 s on the demo route and 0.80-1.06 s on the 10 km route, never
+1.8-2.3 s (the issue does not say which route ran); the line below the table prints what the
+scaled reading (goal x base today / 2.3 s) would ask. The powertrain presets the base lacks
+(``bev-car``, ``petrol-car``, ``hybrid-car``, ``series-hybrid-car``) are compared with the
+base's ``car``, and 10,000 UDDS variants keep the absolute 1 s (no base figure was given).
 
 Run: python benchmarks/trip_vs_base.py [--rounds 2] (under ``flock -x /tmp/bench.lock``)
 """
@@ -56,8 +58,8 @@ WORK: list[tuple[str, str, float | None, float | None]] = [
     ("udds01-car", "one UDDS dt=0.1 s, car", None, None),
     ("ten-km", "10 km route, 17 stops, dt=0.1 s", 0.5e-3, 1.1e-3),
     ("demo", "demo trip (5.2 km, dt=0.1 s)", None, None),
-    ("many-demo", "10,000 variants, demo route", 1.0, 2.3),
-    ("many-ten-km", "10,000 variants, 10 km route", None, None),
+    ("many-demo", "10,000 variants, demo route", 1.0, None),
+    ("many-ten-km", "10,000 variants, 10 km route", 1.0, None),
     ("many-udds-car", "10,000 variants on UDDS, car", 1.0, None),
     ("many-udds-bev-car", "10,000 variants on UDDS, bev-car", 1.0, None),
 ]
@@ -182,8 +184,13 @@ def main(argv: list[str] | None = None) -> None:
         note = f"  (base: {name})" if name and name not in label.split() else ""
         print(f"{label:36s}{cells} {this / base:9.2f} {goals}{mark}{note}")
     print(
-        "goal today = goal x base today / base then (base then: UDDS 0.20 ms, 10 km 1.1 ms, "
-        "10,000 route variants 2.3 s); 10,000 UDDS variants: the absolute 1 s"
+        "goal today = goal x base today / base then (base then: UDDS 0.20 ms, 10 km 1.1 ms); "
+        "10,000 variants: the absolute 1 s (see the docstring)"
+    )
+    scaled = {key: 1.0 * figures["base"][key][0] / 2.3 for key in ("many-demo", "many-ten-km")}
+    print(
+        "the scaled reading of the 10,000 route variants (1 s x base today / 2.3 s) would ask "
+        + ", ".join(f"{show(v).strip()} ({k[5:]})" for k, v in scaled.items())
     )
 
 
