@@ -209,8 +209,8 @@ print(json.dumps(out))
 )
 
 
-def ensure_venv(venv: Path) -> str | None:
-    """Create ``venv`` with FASTSim (pinned) when missing; None, or why not."""
+def ensure_venv(venv: Path, pin: str = FASTSIM_PIN) -> str | None:
+    """Create ``venv`` with FASTSim (``pin``) when missing; None, or why not."""
     py = venv / "bin" / "python"
     ok = (
         py.exists()
@@ -222,16 +222,16 @@ def ensure_venv(venv: Path) -> str | None:
         if not py.exists():
             print(f"creating {venv} ...", flush=True)
             subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
-        print(f"pip install {FASTSIM_PIN} into {venv} ...", flush=True)
+        print(f"pip install {pin} into {venv} ...", flush=True)
         r = subprocess.run(
-            [str(py), "-m", "pip", "install", "--disable-pip-version-check", "-q", FASTSIM_PIN],
+            [str(py), "-m", "pip", "install", "--disable-pip-version-check", "-q", pin],
             capture_output=True,
             text=True,
         )
     except (OSError, subprocess.CalledProcessError) as exc:
         return f"could not create the FASTSim environment {venv}: {exc}"
     if r.returncode != 0:
-        return f"pip install {FASTSIM_PIN} failed (exit {r.returncode}): {r.stderr[-800:]}"
+        return f"pip install {pin} failed (exit {r.returncode}): {r.stderr[-800:]}"
     return None
 
 

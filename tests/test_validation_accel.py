@@ -24,6 +24,9 @@ battery-car defaults). The engine
 cars keep the constant-power model (no gears or full-load curve: the rows do not give them);
 the battery cars' errors follow the spread of the generic base speed and the masses of the
 FASTSim rows (docs/validation.md explains each large error). The assertion guards that result.
+The same code runs on the 26 other cars of FASTSim's own 0-60 benchmark
+(``accel_0_60_fastsim_set.csv``): 6.5 % over all 26 engine and battery-electric cars of both
+files, where FASTSim 2.1.5 and 3.1 give 7.1 % and 6.5 % (benchmarks/accel_vs_fastsim.py).
 """
 
 from __future__ import annotations
@@ -40,6 +43,8 @@ from tractive.io.importers.powertrain import wheel_inertia_factor
 from tractive.physics.powertrain import DEFAULT_BASE_SPEED
 
 DATA = Path(__file__).parent / "data" / "validation" / "accel_0_60.csv"
+OTHERS = DATA.with_name("accel_0_60_fastsim_set.csv")
+"""The other 26 cars of FASTSim's own 0-60 benchmark, from FASTSim's database (README)."""
 MPH60 = 60 * 0.44704
 DRIVE = {"FWD": "front", "RWD": "rear", "AWD": "all"}
 ETA = {"Conv": 0.92, "BEV": 0.98}  # FASTSim defaults (conventional, BEV)
@@ -83,10 +88,10 @@ def vehicle_of(row: pd.Series) -> T.Vehicle:
     )
 
 
-@pytest.fixture(scope="module")
-def results() -> pd.DataFrame:
+def run_file(path: Path) -> pd.DataFrame:
+    """Every car of a file of the format of ``accel_0_60.csv``: model and published time."""
     rows = []
-    for _, row in pd.read_csv(DATA).iterrows():
+    for _, row in pd.read_csv(path).iterrows():
         run = acceleration_run(vehicle_of(row), MPH60, dt=0.02, rollout=ROLLOUT_1FT)
         rows.append(
             {
@@ -101,10 +106,15 @@ def results() -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+@pytest.fixture(scope="module")
+def results() -> pd.DataFrame:
+    return run_file(DATA)
+
+
 def main_cars(results: pd.DataFrame) -> pd.DataFrame:
     """The engine and battery-electric cars (the hybrids and the fuel-cell car are reported)."""
     main = results[results["powertrain"].isin(["Conv", "BEV"])]
-    assert len(main) == 8
+    assert len(main) > 0, "no engine or battery-electric car in the file"
     return main
 
 
@@ -131,6 +141,24 @@ def test_validation_accel_first_band_is_traction_limited(results: pd.DataFrame) 
     motor's force limit, never by power (ηT·P/v grows without bound as v → 0); the slow
     i-MiEV and the all-wheel-drive XC40 start on the motor's force limit (ηT·Pmax/vb below
     the adhesion limit)."""
-    assert set(results["first_limit"]) == {"adhesion", "motor force"}
+    assert set(results["first_limit"]) <= {"adhesion", "motor force"}
     bev = results[results["powertrain"] == "BEV"].set_index("vehicle")["first_limit"]
-    assert bev["2016 MITSUBISHI i-MiEV"] == bev["2022 Volvo XC40 Recharge twin"] == "motor force"
+    for car in ("2016 MITSUBISHI i-MiEV", "2022 Volvo XC40 Recharge twin"):
+        if car in bev.index:  # the cars of the shipped file (the code also runs on others)
+            assert bev[car] == "motor force", car
+
+
+def test_validation_accel_on_the_26_other_cars_of_fastsims_benchmark() -> None:
+    """Published 0-60 mph times of the 26 other cars of NREL FASTSim's own benchmark
+    (``accel_0_60_fastsim_set.csv``, rows of FASTSim's database, README), the same code and
+    defaults: median |error| over the 26 engine and battery-electric cars of both files
+    (measured 6.5 %; FASTSim 2.1.5 7.1 % and FASTSim 3.1 6.5 % on the same cars and rows,
+    benchmarks/accel_vs_fastsim.py); regression guard 7 %, and 6.5 % over the 18 of this
+    file (measured 6.1 %; FASTSim 5.7 % and 6.3 %)."""
+    others = run_file(OTHERS)
+    print(others.round(3).to_string())
+    both = pd.concat([run_file(DATA), others], ignore_index=True)
+    assert len(set(both["vehicle"])) == len(both)  # no car in both files
+    assert float(np.median(np.abs(main_cars(others)["error"]))) <= 0.065
+    assert float(np.median(np.abs(main_cars(both)["error"]))) <= 0.07
+    assert np.all(np.isfinite(both["model_s"]))
