@@ -302,6 +302,24 @@ def phys_with(ph, pmax, fmax, regen_share):
 
 
 @njit(cache=True, inline="always")
+def power_rise_cap(ph, p_rise, p_floor, p_out, a_dem, vr, cosa, sina, dt, crv):
+    """``ph`` with the power rise limit of a traction step of dt s: the power at the drive's
+    output at most max(p_out + p_rise·dt, p_floor) (W; p_out that of the step before, p_rise =
+    Pmax/τ W/s), NREL FASTSim's transient limit (FASTSim 2 ``fc_sec_to_peak_pwr``,
+    ``mc_sec_to_peak_pwr``; FASTSim 3 ``pwr_ramp_lag``, ``pwr_out_max_init``). A braking step
+    (the demanded wheel force below 0, as :func:`~tractive.physics.step.step_at` finds it)
+    keeps ``ph``: the limit is on traction only, not on the electric brake's power."""
+    cap = max(p_out + p_rise * dt, p_floor)
+    if cap >= ph.pmax:
+        return ph
+    fg = ph.mtot * G
+    froll, fair = resistance(ph, vr, fg, cosa, crv)
+    if ph.me * a_dem + froll + fair + fg * sina < 0.0:
+        return ph
+    return phys_with(ph, cap, ph.fmax, ph.regen_share)
+
+
+@njit(cache=True, inline="always")
 def battery_room(e, voc, soc, dt):
     """(charge, discharge) power limits of one step of dt s from the state of charge, W at the
     terminals: the charge that fills the battery to SOC 1, or empties it to 0, within the step

@@ -154,7 +154,8 @@ def acceleration_run(
         )
     return AccelerationRun(
         veh, from_speed, to_speed, grade, time - t_roll, distance - rollout,
-        _bands(veh, t, v, grade, from_speed, to_speed, band), trip, rollout, t_roll,
+        _bands(veh, t, v, grade, from_speed, to_speed, band, _rise_bound(veh, r)), trip, rollout,
+        t_roll,
     )  # fmt: skip
 
 
@@ -166,13 +167,19 @@ def _bands(
     from_speed: float,
     to_speed: float,
     band: float,
+    rise: np.ndarray | None = None,
 ) -> pd.DataFrame:
-    """The speed bands: time in each and the share of it under each traction limit."""
+    """The speed bands: time in each and the share of it under each traction limit (``rise``:
+    the steps the power rise limit held, named "power rise")."""
     starts = np.arange(from_speed, to_speed, band)
     edges = np.append(starts[starts < to_speed - 1e-9], to_speed)  # no band of zero width
     # each step's limit at its start speed, the step's time split by band edges
     # the full-throttle limits (a hybrid's battery boost included), not the sustained ones
     limits = np.asarray(binding_limit(veh, v[:-1], grade, steady=False), dtype=object)
+    names = limit_names(veh, steady=False)
+    if rise is not None:
+        limits[rise] = "power rise"
+        names = (*names, "power rise")
     rows = []
     cum = 0.0
     for lo, hi in itertools.pairwise(edges):
@@ -182,7 +189,6 @@ def _bands(
         overlap = np.clip(np.minimum(t[1:], t_hi) - np.maximum(t[:-1], t_lo), 0.0, None)
         total = float(overlap.sum())
         cum += total
-        names = limit_names(veh, steady=False)
         shares = {
             _share_key(name): float(overlap[limits == name].sum() / total) if total > 0 else 0.0
             for name in names
@@ -199,6 +205,20 @@ def _bands(
             }
         )
     return pd.DataFrame(rows)
+
+
+def _rise_bound(veh: Vehicle, r: np.ndarray) -> np.ndarray | None:
+    """The steps of a full-traction run whose output power FT·v̄/ηT was held by the power rise
+    limit (its cap max(the step before's + Pmax·Δt/τ, floor·Pmax) below Pmax and reached, to a
+    rounding), or None without the limit (as the kernel, tractive.drive.cycle_kernel)."""
+    if veh.power_rise_time is None:
+        return None
+    dt = np.diff(r["t"])
+    p = r["ft"][1:] * np.diff(r["s"]) / np.where(dt > 0, dt, 1.0) / r["eta"][1:]
+    p_max = veh.max_power
+    cap = np.maximum(np.append(0.0, p[:-1]) + p_max / veh.power_rise_time * dt,
+                     veh.power_rise_floor * p_max)  # fmt: skip
+    return (cap < p_max) & (p >= cap * (1.0 - 1e-9))
 
 
 def _share_key(limit: str) -> str:

@@ -29,7 +29,12 @@ from tractive.drive.result import (
     short_of,
 )
 from tractive.drive.route import Route, load_route
-from tractive.drive.trip import check_initial_speed, follow_cycle, time_out_unfinished
+from tractive.drive.trip import (
+    check_initial_speed,
+    follow_cycle,
+    refuse_power_rise,
+    time_out_unfinished,
+)
 from tractive.drive.trip_columns import NO_PLUG
 from tractive.errors import ParameterError
 from tractive.physics import records as R
@@ -47,6 +52,8 @@ VARIABLE_FIELDS = (
     "rotating_mass_factor",
     "max_power",
     "max_tractive_force",
+    "power_rise_time",
+    "power_rise_floor",
     "rolling_coefficient",
     "rolling_coefficient_quadratic",
     "drag_coefficient",
@@ -66,6 +73,7 @@ VARIABLE_FIELDS = (
     "regeneration_efficiency",
 )
 """Vehicle fields that :func:`simulate_many` and :func:`follow_cycle_many` can vary."""
+OPTIONAL_FIELDS = ("max_tractive_force", "power_rise_time")  # None: no limit
 _SCRATCH = np.zeros(1, dtype=R.TRAJ)  # the TRAJ argument of runs without records
 
 
@@ -129,7 +137,7 @@ def vehicle_fields(vehicles: Sequence[Vehicle]) -> dict[str, np.ndarray]:
     """The kernel-relevant fields of several vehicles as arrays (input of the packing)."""
     dumps = [v.kernel_fields() for v in vehicles]
     return {
-        k: np.array([d[k] for d in dumps], dtype=object if k == "max_tractive_force" else float)
+        k: np.array([d[k] for d in dumps], dtype=object if k in OPTIONAL_FIELDS else float)
         for k in (*VARIABLE_FIELDS, *ADHESION_KEYS, *DAVIS_FIELDS, "axles", "curve_k")
     }
 
@@ -175,6 +183,7 @@ def simulate_many(
     opts = options or DriverOptions()
     vs, fields, n, label = _variants(vehicles, variations)
     vr = R.pack_vehicles(fields, n, vs)
+    refuse_power_rise(vr.params)
     line = R.pack_route(rt)
     drv = R.pack_driver(opts)
     v0 = check_initial_speed(initial_speed, float(np.min(vr.params["vl"])), rt)

@@ -48,6 +48,7 @@ tables_of = _C.tables_of
 traction_limits = _C.traction_limits
 electric_of = _C.electric_of
 electric_limits = _C.electric_limits
+power_rise_cap = _C.power_rise_cap
 book_powertrain = _H.book_powertrain
 book_series = _H.book_series
 book_parallel = _H.book_parallel
@@ -144,6 +145,7 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
     status = run["status"]
     done = run["done"]
     soc, peak_tr, peak_bat = run["soc"], run["peak_traction"], run["peak_battery"]
+    p_rise, p_floor, p_out = veh["p_rise"], veh["p_floor"], run["p_out"]  # power rise limit
     j_ocv = 0  # the OCV table's cell of the last step (the start of the next search)
     grade = samples[ig]["grade"]
     cosa = samples[ig]["cos"]
@@ -195,9 +197,11 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
                 stage_v, stage_eta, nstage, ph.fmax, curve_v, curve_f, ncurve, v
             )
             ph_s = ph
+            if p_rise > 0.0:
+                ph_s = power_rise_cap(ph, p_rise, p_floor, p_out, a_cmd, vr, cosa, sina, h, 0.0)
             if e_on:
-                ph_s, fcap = electric_limits(e, ph, voc, soc, v, a_cmd, vr, cosa, sina, h, eta0,
-                                             fcap, 0.0, pgen)  # fmt: skip
+                ph_s, fcap = electric_limits(e, ph_s, voc, soc, v, a_cmd, vr, cosa, sina, h,
+                                             eta0, fcap, 0.0, pgen)  # fmt: skip
             v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, _stalled = step_at(
                 ph_s, eta0, fcap, v, a_cmd, vr, True, False, cosa, sina, h, 0.0
             )
@@ -235,6 +239,8 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
                 e, g, hy, ledger, voc, soc, fc_x, fc_eff, fc_gear, ds, dtu, ft, fb, feb, eta,
                 phase == PH_DWELL, v, v1)  # fmt: skip
         book(c, ledger, acc, phase, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta)
+        if p_rise > 0.0:
+            p_out = ft * ds * r_h / eta  # FT·v̄/ηT, the output power the next step rises from
         if soc < SOC_FLOOR:  # drawn below empty (the auxiliaries, from an empty battery)
             status = STATUS_BATTERY_EMPTY
         a = (v1 - v) * r_h
@@ -265,6 +271,7 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
     run["status"] = status
     run["done"] = done
     run["soc"], run["peak_traction"], run["peak_battery"] = soc, peak_tr, peak_bat
+    run["p_out"] = p_out
     return k
 
 

@@ -21,7 +21,7 @@ import numpy as np
 
 from tractive.drive.batch import vehicle_fields
 from tractive.drive.options import DriverOptions
-from tractive.drive.trip import simulate
+from tractive.drive.trip import refuse_power_rise, simulate
 from tractive.errors import ParameterError
 from tractive.microsim import layout as M
 from tractive.microsim.laws import equilibrium_gap
@@ -150,6 +150,7 @@ def pack_fleet(sc: Scenario) -> M.Fleet:
                 "chain; use a vehicle without them (trips model them)",
             )
     vr = K.pack_vehicles(vehicle_fields(vehicles), len(vehicles), vehicles)
+    refuse_power_rise(vr.params, "classes[].vehicle.power_rise_time")
     kt = max(1, max(len(c.trace) for c in sc.classes))
     traces = np.zeros((len(sc.classes), kt), dtype=M.TRACE)
     traces["t"] = np.inf

@@ -49,6 +49,8 @@ VEHICLE = np.dtype(
         ("inv_me", F8),  # 1/ME, 1/kg
         ("pmax", F8),  # max motor power Pmax, W
         ("fmax", F8),  # motor force limit FM at the wheel, N (inf: none)
+        ("p_rise", F8),  # power rise limit Pmax/τ, W/s (0: none), and its floor, W:
+        ("p_floor", F8),  # output power <= max(the step before's + p_rise·Δt, p_floor)
         ("curve_k", F8),  # 1: curve resistance applies (rail), 0: not (road)
         ("adh_share", F8),  # static share of the weight on the driven axles
         ("adh_x", F8),  # weight transfer ±h/L (front +, rear −, all wheels 0)
@@ -154,6 +156,7 @@ RUN = np.dtype(
         ("peak_traction", F8),  # largest traction power at the wheel FT·ds/dt of a step, W
         ("peak_battery", F8),  # largest battery terminal power of a step (>= 0; 0 without one), W
         ("overspeed", F8),  # route: largest speed − speed limit at a step's start (>= 0), m/s
+        ("p_out", F8),  # cycle: traction power at the drive's output FT·v̄/ηT of the last step, W
     ],
     align=True,
 )
@@ -282,6 +285,7 @@ def _columns(fields: Mapping[str, Any]) -> dict[str, Any]:
     fm = fields.get("max_tractive_force")
     fmax = motor_force_limit_of(None if fm is None else np.asarray(fm, dtype=object))
     scale = 0.5 + 0.5 * col("aggressiveness")
+    tau = _floats(fields.get("power_rise_time"))  # NaN where None: no limit (p_rise 0)
     res = _resistance_columns(fields, col, mtot)
     return {
         "mtot": mtot,
@@ -289,6 +293,8 @@ def _columns(fields: Mapping[str, Any]) -> dict[str, Any]:
         "inv_me": 1.0 / me,
         "pmax": col("max_power"),
         "fmax": fmax,
+        "p_rise": col("max_power") / np.where(np.isfinite(tau), tau, np.inf),
+        "p_floor": col("power_rise_floor") * col("max_power"),
         "curve_k": col("curve_k"),
         **{key: col(key) for key in ADHESION_KEYS},
         "adh_k": limit_per_weight(col("adh_mu0"), col("adh_share"), col("adh_x")),

@@ -85,6 +85,8 @@ _UNITS: dict[str, str] = {
     "cargo_mass": "kg",
     "max_power": "W",
     "max_tractive_force": "N",
+    "power_rise_time": "s",
+    "power_rise_floor": "dimensionless",
     "driven_axle_load_share": "dimensionless",
     "centre_of_gravity_height": "m",
     "wheelbase": "m",
@@ -172,6 +174,10 @@ class Vehicle(TractiveModel):
     transmission_efficiency: float = Field(default=0.9, gt=0, le=1)
     transmission_stages: tuple[tuple[float, float], ...] = ()
     tractive_effort_curve: tuple[tuple[float, float], ...] = ()
+    # power rise limit (cycle trips): output power at most max(the step before's + Pmax·Δt/τ,
+    # floor·Pmax); None: none (NREL FASTSim's transient limit, tractive.drive.cycle_kernel)
+    power_rise_time: float | None = Field(default=None, gt=0, le=600)
+    power_rise_floor: float = Field(default=0.0, ge=0, le=1)
 
     # adhesion: traction limit μ(v) × driven-axle load with weight transfer (physics/adhesion.py;
     # None takes the category's default from data/adhesion.toml)
@@ -240,6 +246,8 @@ class Vehicle(TractiveModel):
     def _consistency(self) -> Vehicle:
         check_tables(self)
         self._check_road_load()
+        if self.power_rise_floor > 0.0 and self.power_rise_time is None:
+            raise ParameterError("power_rise_floor", "applies with power_rise_time only")
         check_vehicle_keys(self)
         _pt.check_powertrain(self)
         _ = self.adhesion  # a surface the category has no law for is refused here
