@@ -1,7 +1,7 @@
 """The power rise limit (``power_rise_time``, ``power_rise_floor``): NREL FASTSim's transient
-limit in the cycle follower (tractive.drive.cycle_kernel, ``_kernel_common.power_rise_cap``):
-the power at the drive's output in a step at most max(the step before's + Pmax·Δt/τ,
-floor·Pmax); braking is not limited; route trips and the microsimulation refuse it."""
+limit in the trip kernels (``_kernel_common.power_rise_cap``, in the cycle follower and the
+route driver): the power at the drive's output in a step at most max(the step before's +
+Pmax·Δt/τ, floor·Pmax); braking is not limited; the microsimulation refuses it."""
 
 from __future__ import annotations
 
@@ -78,14 +78,60 @@ def test_braking_is_not_limited_and_the_ledger_closes() -> None:
         assert trip.ledger.relative_residual <= 1e-9
 
 
-def test_route_trips_and_the_microsimulation_refuse_the_limit() -> None:
-    """Only the cycle follower models it: a route trip, a batch of route variants and a
-    microsimulation class with the limit are refused naming the field (not run faster)."""
+def output_power_within_the_limit(trip: T.Trip, dt: float) -> tuple[bool, int]:
+    """Recomputed from the recorded steps (NumPy, independent of the kernels): each step's
+    output power FT·v̄/ηT against max(the step before's + Pmax·dt/τ, floor·Pmax); returns
+    (every step within it to 1e-9, steps where it binds). The steps that cross a grade change
+    are left out: the kernels decide braking or traction on the step's first grade (a braking
+    step that crosses onto a grade needing traction is not held; power_rise_cap)."""
+    r = trip.trajectory
+    veh = trip.vehicle
+    assert veh.power_rise_time is not None
+    ddt = np.diff(r["t"])
+    p = r["ft"][1:] * np.diff(r["s"]) / np.where(ddt > 0, ddt, 1.0) / r["eta"][1:]
+    cap = np.maximum(np.append(0.0, p[:-1]) + veh.max_power * dt / veh.power_rise_time,
+                     veh.power_rise_floor * veh.max_power)  # fmt: skip
+    tol = 1e-9 * veh.max_power
+    # a row holds the grade its step started on: a step crossing a change is followed by a
+    # row of another grade
+    same_grade = np.append(np.diff(r["grade"])[1:] == 0.0, True)
+    within = p[same_grade] <= cap[same_grade] + tol
+    return bool(np.all(within)), int(np.sum((cap < veh.max_power) & (p >= cap - tol)))
+
+
+@pytest.mark.parametrize("name", ["car", "electric-bus"])
+def test_route_trips_hold_the_limit_and_take_longer(name: str) -> None:
+    """A route trip (the route kernel, engine-chain car and battery bus) holds every step's
+    output power within the limit (recomputed from its records), the limit binds in the
+    launches, the trip takes longer than without it, and its ledger closes (1e-9); a batch of
+    route variants takes the rise time as a varied field, its first variant the single trip."""
+    base = T.preset(name)
+    veh = base.replace(power_rise_time=8.0)
+    trip = T.simulate(veh, "demo-urban", dt=0.1)
+    within, binding = output_power_within_the_limit(trip, 0.1)
+    assert within and binding > 0
+    assert trip.ledger.relative_residual <= 1e-9
+    assert (
+        trip.summary()["running_time_s"]
+        > T.simulate(base, "demo-urban", dt=0.1).summary()["running_time_s"]
+    )
+    many = T.simulate_many(name, "demo-urban", dt=0.1, power_rise_time=np.array([8.0, 2.0]))
+    assert many["running_time_s"].iloc[0] == pytest.approx(trip.summary()["running_time_s"])
+    assert many["running_time_s"].iloc[0] > many["running_time_s"].iloc[1]
+
+
+def test_drive_cycles_hold_the_limit() -> None:
+    """On US06 (hard accelerations) a battery car's output power stays within the limit at
+    every step (recomputed from its records) and the limit binds at some."""
+    trip = T.follow_cycle(T.preset("bev-car").replace(power_rise_time=8.0), "us06", dt=0.5)
+    within, binding = output_power_within_the_limit(trip, 0.5)
+    assert within and binding > 0
+
+
+def test_the_microsimulation_refuses_the_limit() -> None:
+    """The microsimulation does not model it: a class with the limit is refused naming the
+    field (not run as a faster vehicle)."""
     veh = T.preset("car").replace(power_rise_time=4.0)
-    with pytest.raises(ParameterError, match="power_rise_time"):
-        T.simulate(veh, "demo-urban")
-    with pytest.raises(ParameterError, match="power_rise_time"):
-        T.simulate_many("car", "demo-urban", power_rise_time=np.array([4.0, 6.0]))
     sc = microsim.load_scenario("car-platoon")
     cls = dataclasses.replace(sc.classes[0], vehicle=veh)
     with pytest.raises(ParameterError, match="power_rise_time"):

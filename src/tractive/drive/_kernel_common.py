@@ -308,7 +308,9 @@ def power_rise_cap(ph, p_rise, p_floor, p_out, a_dem, vr, cosa, sina, dt, crv):
     Pmax/τ W/s), NREL FASTSim's transient limit (FASTSim 2 ``fc_sec_to_peak_pwr``,
     ``mc_sec_to_peak_pwr``; FASTSim 3 ``pwr_ramp_lag``, ``pwr_out_max_init``). A braking step
     (the demanded wheel force below 0, as :func:`~tractive.physics.step.step_at` finds it)
-    keeps ``ph``: the limit is on traction only, not on the electric brake's power."""
+    keeps ``ph``: the limit is on traction only, not on the electric brake's power. The test
+    takes the step's first grade: a braking step that crosses onto a grade where it needs
+    traction (the effective gravity of :func:`~tractive.physics.step.graded`) is not held."""
     cap = max(p_out + p_rise * dt, p_floor)
     if cap >= ph.pmax:
         return ph

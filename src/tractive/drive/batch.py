@@ -29,12 +29,7 @@ from tractive.drive.result import (
     short_of,
 )
 from tractive.drive.route import Route, load_route
-from tractive.drive.trip import (
-    check_initial_speed,
-    follow_cycle,
-    refuse_power_rise,
-    time_out_unfinished,
-)
+from tractive.drive.trip import check_initial_speed, follow_cycle, time_out_unfinished
 from tractive.drive.trip_columns import NO_PLUG
 from tractive.errors import ParameterError
 from tractive.physics import records as R
@@ -183,7 +178,6 @@ def simulate_many(
     opts = options or DriverOptions()
     vs, fields, n, label = _variants(vehicles, variations)
     vr = R.pack_vehicles(fields, n, vs)
-    refuse_power_rise(vr.params)
     line = R.pack_route(rt)
     drv = R.pack_driver(opts)
     v0 = check_initial_speed(initial_speed, float(np.min(vr.params["vl"])), rt)

@@ -59,6 +59,7 @@ tables_of = _C.tables_of
 traction_limits = _C.traction_limits
 electric_of = _C.electric_of
 electric_limits = _C.electric_limits
+power_rise_cap = _C.power_rise_cap
 book_powertrain = _H.book_powertrain
 hybrid_of = _H.hybrid_of
 dwell_step = _H.dwell_step
@@ -164,6 +165,7 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
     coasting = run["coasting"]
     h = run["h"]
     soc, peak_tr, peak_bat = run["soc"], run["peak_traction"], run["peak_battery"]
+    p_rise, p_floor, p_out = veh["p_rise"], veh["p_floor"], run["p_out"]  # power rise limit
     j_ocv = 0  # the OCV table's cell of the last step (the start of the next search)
     grade = grades[ig]["grade"]
     cosa = grades[ig]["cos"]
@@ -249,11 +251,13 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
         eta_v, fcap = traction_limits(stage_v, stage_eta, nstage, ph.fmax, curve_v, curve_f,
                                       ncurve, v)  # fmt: skip
         ph_s = ph
+        if p_rise > 0.0 and not coast:
+            ph_s = power_rise_cap(ph, p_rise, p_floor, p_out, a_cmd, vr, cosa, sina, dt, crv)
         voc = 0.0
         if e_on and not coast:
             voc, j_ocv = ocv(ocv_soc, ocv_v, nocv, soc, j_ocv)
-            ph_s, fcap = electric_limits(e, ph, voc, soc, v, a_cmd, vr, cosa, sina, dt, eta_v, fcap,
-                                         crv, pgen)  # fmt: skip
+            ph_s, fcap = electric_limits(e, ph_s, voc, soc, v, a_cmd, vr, cosa, sina, dt, eta_v,
+                                         fcap, crv, pgen)  # fmt: skip
         elif e_on:
             voc, j_ocv = ocv(ocv_soc, ocv_v, nocv, soc, j_ocv)
         v1, ds, dtu, ft, fb, feb, froll, fair, fgrav, eta, stalled = step_at(
@@ -286,6 +290,8 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
         if phase == PH_CRUISE and ft == 0.0 and fb + feb == 0.0 and v1 < v:
             phase = PH_COAST
         a = (v1 - v) * inv_dt if dtu == dt else quotient(v1 - v, dtu)
+        if p_rise > 0.0:  # FT·v̄/ηT, the output power the next step rises from
+            p_out = quotient(ft * ds, dtu * eta) if dtu > 0.0 else 0.0
         # a recorded steady cruise: the state (v, a, no latch, not coasting) is exactly the one
         # this step started from, so the next steps repeat this one until a rule that depends
         # on the position can act (see below); no battery or hybrid state changes with them
@@ -391,6 +397,7 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
     run["coasting"] = coasting
     run["h"] = h
     run["soc"], run["peak_traction"], run["peak_battery"] = soc, peak_tr, peak_bat
+    run["p_out"] = p_out
     return k
 
 

@@ -84,14 +84,13 @@ def time_out_unfinished(runs: np.ndarray) -> None:
 
 
 def refuse_power_rise(params: np.ndarray, field: str = "power_rise_time") -> None:
-    """Route trips and the microsimulation do not model the power rise limit (only the cycle
-    follower does: drive cycles and acceleration runs): refuse a packed vehicle that has one,
-    rather than return a faster vehicle than the one given."""
+    """The microsimulation does not model the power rise limit (the trip kernels do: routes,
+    drive cycles, acceleration runs): refuse a packed vehicle that has one, rather than run a
+    faster vehicle than the one given."""
     if np.any(params["p_rise"] > 0.0):
         raise ParameterError(
             field,
-            "the power rise limit is modelled in drive cycles and acceleration runs only; "
-            "leave it unset for route trips and the microsimulation",
+            "the microsimulation does not model the power rise limit (trips do); leave it unset",
         )
 
 
@@ -173,7 +172,6 @@ def simulate(
     )
     v0 = check_initial_speed(initial_speed, veh.line_speed, rt)
     vr = R.pack_vehicle(veh)
-    refuse_power_rise(vr.params)
     line = R.pack_route(rt)
     drv = R.pack_driver(opts)
     run, led, acc = _zeroed_runs()

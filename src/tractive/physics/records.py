@@ -156,7 +156,7 @@ RUN = np.dtype(
         ("peak_traction", F8),  # largest traction power at the wheel FT·ds/dt of a step, W
         ("peak_battery", F8),  # largest battery terminal power of a step (>= 0; 0 without one), W
         ("overspeed", F8),  # route: largest speed − speed limit at a step's start (>= 0), m/s
-        ("p_out", F8),  # cycle: traction power at the drive's output FT·v̄/ηT of the last step, W
+        ("p_out", F8),  # trips: traction power at the drive's output FT·v̄/ηT of the last step, W
     ],
     align=True,
 )

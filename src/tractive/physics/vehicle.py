@@ -174,8 +174,9 @@ class Vehicle(TractiveModel):
     transmission_efficiency: float = Field(default=0.9, gt=0, le=1)
     transmission_stages: tuple[tuple[float, float], ...] = ()
     tractive_effort_curve: tuple[tuple[float, float], ...] = ()
-    # power rise limit (cycle trips): output power at most max(the step before's + Pmax·Δt/τ,
-    # floor·Pmax); None: none (NREL FASTSim's transient limit, tractive.drive.cycle_kernel)
+    # power rise limit (trips; the microsimulation refuses it): output power at most max(the
+    # step before's + Pmax·Δt/τ, floor·Pmax); None: none (FASTSim's transient limit,
+    # tractive.drive._kernel_common.power_rise_cap)
     power_rise_time: float | None = Field(default=None, gt=0, le=600)
     power_rise_floor: float = Field(default=0.0, ge=0, le=1)
 
