@@ -66,7 +66,9 @@ def test_fusion_maps_every_field_it_can():
     assert not eng.stop_start
     missing = " ".join(r.not_imported)
     assert "eff_interp_from_pwr_out" not in missing  # the engine map is imported
-    assert "power ramp" in missing and "fuel tank" in missing
+    assert "power ramp" not in missing and "fuel tank" in missing
+    # the engine power ramp as the power rise limit: 6 s, from pwr_out_max_init 21.75 kW
+    assert v.power_rise_time == 6.0 and v.power_rise_floor == pytest.approx(21750.0 / 130500.0)
     assert {f for f, _, _ in r.mapping} >= {"empty_mass", "max_power", "rotating_mass_factor"}
     assert any("car preset" in d for d in r.defaults)
 
@@ -74,7 +76,7 @@ def test_fusion_maps_every_field_it_can():
 def test_fastsim_text_gives_the_same_vehicle_and_the_function_warns():
     from_text = import_fastsim(FUSION.read_text()).vehicle.model_dump(exclude={"source"})
     assert from_text == import_fastsim(FUSION).vehicle.model_dump(exclude={"source"})
-    with pytest.warns(NotImportedWarning, match="engine power ramp"):
+    with pytest.warns(NotImportedWarning, match="fuel tank"):
         vehicle_from_fastsim(str(FUSION))
 
 
@@ -723,7 +725,8 @@ def test_cli_import_fastsim_writes_a_vehicle_the_cycle_command_loads(tmp_path):
     out = tmp_path / "fusion.toml"
     res = runner.invoke(app, ["import", "fastsim", str(FUSION), "-o", str(out)])
     assert res.exit_code == 0, res.output
-    assert "not imported: pt_type.Conv.fc.pwr_out_max_init, pwr_ramp_lag" in res.stderr
+    assert "not imported: pt_type.Conv.fs.energy_capacity" in res.stderr
+    assert "power_rise_time" in out.read_text()  # the engine power ramp
     assert "eff_interp_from_pwr_out" not in res.stderr
     assert "[engine]" in out.read_text()
     assert "wrote" in res.stdout and out.read_text().startswith("# Written by")

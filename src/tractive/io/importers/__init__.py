@@ -5,8 +5,8 @@ field (source key or column, conversion, default and its source) is in docs/impo
 Units are parsed at this edge: every value goes to :class:`~tractive.physics.vehicle.Vehicle`
 as text with its unit ("1644.27 kg", "34.98 lbf", "393 hp"), converted there with pint. The
 powertrain goes to the Vehicle's ``[engine]``, ``[electric_drive]`` and ``[battery]`` tables
-(:mod:`.powertrain`). What a file describes and tractive cannot represent yet (engine power
-ramp, hybrid control, battery efficiency map, thermal models, ...) is never dropped
+(:mod:`.powertrain`). What a file describes and tractive cannot represent yet (a hybrid's engine
+power ramp, hybrid control, battery efficiency map, thermal models, ...) is never dropped
 silently: :func:`import_fastsim` and :func:`import_epa_testcar` return it in
 :attr:`ImportReport.not_imported`, and :func:`vehicle_from_fastsim` and
 :func:`vehicle_from_epa_testcar` warn with it (:class:`NotImportedWarning`).

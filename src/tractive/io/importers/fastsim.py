@@ -22,6 +22,7 @@ from tractive.io.importers.fastsim_read import (
     show_quantity,
 )
 from tractive.io.importers.powertrain import fs_electric, fs_engine, fs_number
+from tractive.units import to_si
 
 FASTSIM_POWERTRAINS = {
     "Conv": "conventional",
@@ -137,6 +138,19 @@ def _fs_transmission(b: Builder, tr: Any, variant: str) -> None:
         raise ParameterError(src, f"expected a number or a map, got {eff!r}", b.where)
 
 
+def _fs_power_rise(b: Builder, fc: dict[str, Any], lag: str, p: str) -> None:
+    """A conventional car's engine power ramp as the power rise limit: FASTSim 3's engine output
+    at most max(the step before's + Pmax·Δt/``pwr_ramp_lag``, ``pwr_out_max_init``), the
+    initial power Pmax/10 when not given (FASTSim's FuelConverter.set_curr_pwr_out_max)."""
+    p_max = to_si(fs_get(fc, "pwr_out_max", b.where), "W", "pwr_out_max")
+    init = fs_get(fc, "pwr_out_max_init", b.where)
+    p_init = to_si(init, "W", "pwr_out_max_init") if init is not None else 0.0
+    b.set("power_rise_time", lag, f"{p}.fc.pwr_ramp_lag (engine power ramp)")
+    floor = p_init / p_max if p_init > 0 else 0.1
+    b.set("power_rise_floor", min(floor, 1.0),
+          f"{p}.fc.pwr_out_max_init / pwr_out_max (none or 0: FASTSim's 1/10)")  # fmt: skip
+
+
 def _fs_not_imported(
     b: Builder, variant: str, kind: str, body: dict[str, Any], fc: Any, em: Any, res: Any,
     hybrid: bool = False,
@@ -158,7 +172,10 @@ def _fs_not_imported(
         if b.values["energy_carrier"] not in ("petrol", "diesel"):
             b.not_imported.append(f"{p}.fc: engine of fuel {b.values['energy_carrier']} "
                                   "(no engine model; constant energy chain)")  # fmt: skip
-        if fs_get(fc, "pwr_out_max_init", b.where) or fs_get(fc, "pwr_ramp_lag", b.where):
+        lag = fs_get(fc, "pwr_ramp_lag", b.where)
+        if kind == "conventional" and lag is not None and to_si(lag, "s", "pwr_ramp_lag") > 0:
+            _fs_power_rise(b, fc, lag, p)
+        elif fs_get(fc, "pwr_out_max_init", b.where) or lag:
             b.not_imported.append(f"{p}.fc.pwr_out_max_init, pwr_ramp_lag: engine power ramp")
     fs = body.get("fs")
     cap = fs_get(fs, "energy_capacity", b.where)
