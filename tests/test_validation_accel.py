@@ -42,7 +42,7 @@ import pytest
 
 import tractive as T
 from tractive.drive.accel import ROLLOUT_1FT, acceleration_run
-from tractive.io.importers.powertrain import wheel_inertia_factor
+from tractive.io.importers.powertrain import BEV_DEFAULTS, ENGINE_DEFAULTS, wheel_inertia_factor
 from tractive.physics.powertrain import DEFAULT_BASE_SPEED
 
 DATA = Path(__file__).parent / "data" / "validation" / "accel_0_60.csv"
@@ -52,12 +52,16 @@ MPH60 = 60 * 0.44704
 DRIVE = {"FWD": "front", "RWD": "rear", "AWD": "all"}
 ETA = {"Conv": 0.92, "BEV": 0.98}  # FASTSim defaults (conventional, BEV)
 ETA_OTHER = 0.95  # FASTSim default for hybrids
-RISE = {"Conv": ("6 s", 1.0 / 6.0), "BEV": ("4 s", 0.0)}
-"""Power rise limit (time to Pmax τ, floor as a share of Pmax) by kind, NREL FASTSim's transient
-limit: engines as FASTSim 3.1's fuel converter (``pwr_ramp_lag`` 6 s, FASTSim's default
-``fc_sec_to_peak_pwr``; ``pwr_out_max_init`` = Pmax/τ, as in its resource vehicles, e.g. the
-2012 Ford Fusion's 21.75 kW of 130.5 kW), electric motors as FASTSim 2's
-(``mc_sec_to_peak_pwr`` 4 s, from the power of the step before, no floor; FASTSim 3 has none)."""
+RISE = {
+    "Conv": (ENGINE_DEFAULTS["power_rise_time"], ENGINE_DEFAULTS["power_rise_floor"]),
+    "BEV": (BEV_DEFAULTS["power_rise_time"], 0.0),
+}
+"""Power rise limit (time to Pmax τ, floor as a share of Pmax) by kind, the importers' defaults
+of the kind (``tractive.io.importers.powertrain``), NREL FASTSim's transient limit: engines as
+FASTSim 3.1's fuel converter (``pwr_ramp_lag`` 6 s, FASTSim's default ``fc_sec_to_peak_pwr``;
+``pwr_out_max_init`` = Pmax/τ, as in its resource vehicles, e.g. the 2012 Ford Fusion's
+21.75 kW of 130.5 kW), electric motors as FASTSim 2's (``mc_sec_to_peak_pwr`` 4 s, from the
+power of the step before, no floor; FASTSim 3 has none)."""
 LAMBDA_CAR = 0.10  # seed Tab. 2.3, car (an engine car: gearbox and engine inertia included)
 
 

@@ -81,7 +81,7 @@ def errors(cycle: str) -> np.ndarray:
 @pytest.mark.parametrize("cycle", ["udds", "hwfet"])
 def test_epa_bev_results_recorded(cycle: str) -> None:
     """The whole table is computed (printed with ``-s``); every run closes its electric energy
-    balance; regression guard on today's figures (median |error| 10.2 % UDDS, 6.5 % HWFET;
+    balance; regression guard on today's figures (median |error| 10.2 % UDDS, 6.6 % HWFET;
     15 and 23 of 31 cars within ±10 %; mean signed error −5.4 % and −6.2 %; before the drive's
     iron loss was left to the coast-down road load: 9.5 % / 7.1 %, 16 / 20, +3.1 % / +1.9 %)."""
     e = errors(cycle)

@@ -36,6 +36,9 @@ BEV_DEFAULTS: dict[str, Any] = {
     # the drive's speed-dependent spin losses are in A, B, C already (COASTDOWN_IRON_LOSS)
     "electric_drive": {"iron_loss": 0.0},
     "battery": {"capacity": "75 kWh"},  # usable capacity of the class (ID.4 77, Ioniq 5 77.4)
+    # the motor's power rise limit: FASTSim 2's mc_sec_to_peak_pwr (default 4 s), from the
+    # power of the step before, no floor (FASTSim 3 has no motor limit); docs/validation.md
+    "power_rise_time": "4 s",
 }
 """Defaults of a battery-electric test car (EPA row), with their sources."""
 COASTDOWN_IRON_LOSS = (
@@ -48,6 +51,10 @@ COASTDOWN_IRON_LOSS = (
 ENGINE_DEFAULTS: dict[str, Any] = {
     "transmission_efficiency": 0.92,  # FASTSim's EPA vehicle import, conventional car: trans_eff
     "auxiliary_power": "700 W",  # the same: aux_kw 0.7
+    # the engine's power rise limit as FASTSim 3.1's fuel converter: pwr_ramp_lag 6 s (FASTSim's
+    # default fc_sec_to_peak_pwr), from pwr_out_max_init = Pmax/6 (its resource vehicles)
+    "power_rise_time": "6 s",
+    "power_rise_floor": 1.0 / 6.0,
 }
 """Defaults of a conventional test car (EPA row) besides its ``[engine]``: those of FASTSim's own
 importer of EPA data for a conventional car (``fastsim-core/src/vehicle_import.rs``, CONV:
