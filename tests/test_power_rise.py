@@ -14,6 +14,7 @@ import tractive as T
 from tractive import microsim
 from tractive.drive.accel import acceleration_run
 from tractive.errors import ParameterError
+from tractive.physics.records import pack_vehicle
 
 P_MAX = 100e3
 ETA = 0.9
@@ -80,23 +81,22 @@ def test_braking_is_not_limited_and_the_ledger_closes() -> None:
 
 def output_power_within_the_limit(trip: T.Trip, dt: float) -> tuple[bool, int]:
     """Recomputed from the recorded steps (NumPy, independent of the kernels): each step's
-    output power FT·v̄/ηT against max(the step before's + Pmax·dt/τ, floor·Pmax); returns
-    (every step within it to 1e-9, steps where it binds). The steps that cross a grade change
-    are left out: the kernels decide braking or traction on the step's first grade (a braking
-    step that crosses onto a grade needing traction is not held; power_rise_cap)."""
+    output power FT·v̄/ηT against max(the step before's + Pmax·dt/τ, floor·Pmax), Pmax the
+    packed one (a parallel hybrid's engine + motor), from rest; returns (every step within it
+    to 1e-9, steps where it binds). The steps that cross a grade change are left out: the
+    kernels decide braking or traction on the step's first grade (power_rise_cap)."""
     r = trip.trajectory
-    veh = trip.vehicle
-    assert veh.power_rise_time is not None
+    rec = pack_vehicle(trip.vehicle).params[0]
+    p_max = float(rec["pmax"])
     ddt = np.diff(r["t"])
     p = r["ft"][1:] * np.diff(r["s"]) / np.where(ddt > 0, ddt, 1.0) / r["eta"][1:]
-    cap = np.maximum(np.append(0.0, p[:-1]) + veh.max_power * dt / veh.power_rise_time,
-                     veh.power_rise_floor * veh.max_power)  # fmt: skip
-    tol = 1e-9 * veh.max_power
+    cap = np.maximum(np.append(0.0, p[:-1]) + p_max * rec["p_rise"] * dt, rec["p_floor"] * p_max)
+    tol = 1e-9 * p_max
     # a row holds the grade its step started on: a step crossing a change is followed by a
     # row of another grade
     same_grade = np.append(np.diff(r["grade"])[1:] == 0.0, True)
     within = p[same_grade] <= cap[same_grade] + tol
-    return bool(np.all(within)), int(np.sum((cap < veh.max_power) & (p >= cap - tol)))
+    return bool(np.all(within)), int(np.sum((cap < p_max) & (p >= cap - tol)))
 
 
 @pytest.mark.parametrize("name", ["car", "electric-bus"])
@@ -120,12 +120,54 @@ def test_route_trips_hold_the_limit_and_take_longer(name: str) -> None:
     assert many["running_time_s"].iloc[0] > many["running_time_s"].iloc[1]
 
 
-def test_drive_cycles_hold_the_limit() -> None:
-    """On US06 (hard accelerations) a battery car's output power stays within the limit at
-    every step (recomputed from its records) and the limit binds at some."""
-    trip = T.follow_cycle(T.preset("bev-car").replace(power_rise_time=8.0), "us06", dt=0.5)
+@pytest.mark.parametrize("name", ["bev-car", "hybrid-car", "series-hybrid-car", "petrol-car"])
+def test_drive_cycles_hold_the_limit(name: str) -> None:
+    """On US06 (hard accelerations) the output power of a battery car, a parallel and a series
+    hybrid (their own loops) and an engine car stays within the limit at every step
+    (recomputed from the records, with the packed Pmax: a parallel hybrid's engine + motor)
+    and the limit binds at some; a batch of the same vehicles gives the single runs."""
+    veh = T.preset(name).replace(power_rise_time=8.0, power_rise_floor=0.05)
+    trip = T.follow_cycle(veh, "us06", dt=0.5)
     within, binding = output_power_within_the_limit(trip, 0.5)
     assert within and binding > 0
+    many = T.follow_cycle_many([veh, veh.replace(power_rise_time=None, power_rise_floor=0.0)],
+                               "us06", dt=0.5)  # fmt: skip
+    assert many["traction_energy_kwh"].iloc[0] == pytest.approx(
+        trip.ledger.traction_energy / 3.6e6, rel=1e-12
+    )
+    assert many["running_time_s"].iloc[0] == pytest.approx(trip.summary()["running_time_s"])
+
+
+def test_a_run_that_starts_moving_rises_from_the_power_that_held_its_speed() -> None:
+    """A trip that starts at speed was cruising: on a constant-speed trace the limit, however
+    slow, changes nothing (its first step may use the power that holds the speed), and a
+    rolling start accelerates from that power: 80-120 km/h with the limit is slower than
+    without, by less than a launch from rest from zero power would cost."""
+    slow = T.preset("car").replace(power_rise_time=600.0)
+    trace = T.DriveCycle(
+        time=np.array([0.0, 60.0]), speed=np.array([20.0, 20.0]), grade=np.zeros(2), name="c"
+    )
+    held = T.follow_cycle(slow, trace, dt=0.5).trajectory["v"]
+    np.testing.assert_array_equal(held, np.full(held.size, 20.0))
+    car = T.preset("car")
+    quick = acceleration_run(car, 120 / 3.6, from_speed=80 / 3.6, dt=0.05).time
+    ramped_run = acceleration_run(car.replace(power_rise_time=4.0), 120 / 3.6, from_speed=80 / 3.6,
+                                  dt=0.05)  # fmt: skip
+    # slower, but by less than τ: the power starts from the cruise's, not from zero
+    assert quick < ramped_run.time < quick + 4.0
+    assert ramped_run.bands["power_rise_limited_fraction"].iloc[0] > 0.0
+
+
+def test_route_trips_in_chunks_carry_the_limit_across_them() -> None:
+    """A route trip run in chunks (a progress callback) carries the previous step's power
+    across the chunks: the same records as in one chunk, to the bit."""
+    veh = T.preset("electric-bus").replace(power_rise_time=8.0)
+    one = T.simulate(veh, "demo-urban", dt=0.1).trajectory
+    calls: list[float] = []
+    chunked = T.simulate(veh, "demo-urban", dt=0.1, progress=lambda *a: calls.append(a[0]))
+    assert len(calls) > 3
+    for col in ("t", "s", "v", "ft"):
+        np.testing.assert_array_equal(chunked.trajectory[col], one[col])
 
 
 def test_the_microsimulation_refuses_the_limit() -> None:

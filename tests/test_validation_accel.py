@@ -21,7 +21,7 @@ motor's (a power split's limit), the fuel-cell car with its motor's power capped
 battery (a series powertrain); not asserted.
 
 Measured on these 13 cars: median |error| 6.1 % over the 8 engine and battery-electric cars
-(issue target 5 %, a strict xfail; 8.3 % without the power rise limit, 8.1 % before the two
+(issue target 5 %, a strict xfail; 8.35 % without the power rise limit, 8.1 % before the two
 battery-car defaults). The engine
 cars keep the constant-power model (no gears or full-load curve: the rows do not give them);
 the battery cars' errors follow the spread of the generic base speed and the masses of the
@@ -136,7 +136,7 @@ def main_cars(results: pd.DataFrame) -> pd.DataFrame:
 
 def test_validation_accel_0_60_against_published_times(results: pd.DataFrame) -> None:
     """Median |error| over engine and battery-electric cars against the published 0-60 mph
-    times after the one-foot rollout: regression guard (measured 6.1 %, guarded at 6.5 %; 8.3 %
+    times after the one-foot rollout: regression guard (measured 6.1 %, guarded at 6.5 %; 8.35 %
     without the power rise limit; 8.1 % before the BEVs got their single-reduction rotating
     mass and the motor's constant-force range, see docs/validation.md); every car reaches
     60 mph."""

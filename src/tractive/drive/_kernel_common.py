@@ -304,14 +304,14 @@ def phys_with(ph, pmax, fmax, regen_share):
 @njit(cache=True, inline="always")
 def power_rise_cap(ph, p_rise, p_floor, p_out, a_dem, vr, cosa, sina, dt, crv):
     """``ph`` with the power rise limit of a traction step of dt s: the power at the drive's
-    output at most max(p_out + p_rise·dt, p_floor) (W; p_out that of the step before, p_rise =
-    Pmax/τ W/s), NREL FASTSim's transient limit (FASTSim 2 ``fc_sec_to_peak_pwr``,
-    ``mc_sec_to_peak_pwr``; FASTSim 3 ``pwr_ramp_lag``, ``pwr_out_max_init``). A braking step
-    (the demanded wheel force below 0, as :func:`~tractive.physics.step.step_at` finds it)
-    keeps ``ph``: the limit is on traction only, not on the electric brake's power. The test
-    takes the step's first grade: a braking step that crosses onto a grade where it needs
-    traction (the effective gravity of :func:`~tractive.physics.step.graded`) is not held."""
-    cap = max(p_out + p_rise * dt, p_floor)
+    output at most max(p_out + p_rise·Pmax·dt, p_floor·Pmax) (p_out that of the step before, W;
+    p_rise = 1/τ, 1/s; p_floor a share; Pmax = ``ph.pmax``, the whole powertrain's), NREL
+    FASTSim's transient limit (FASTSim 2 ``fc_sec_to_peak_pwr``, ``mc_sec_to_peak_pwr``;
+    FASTSim 3 ``pwr_ramp_lag``, ``pwr_out_max_init``). A braking step (the demanded wheel force
+    below 0, as :func:`~tractive.physics.step.step_at` finds it) keeps ``ph``: the limit is on
+    traction only. The test takes the step's first grade: a step that crosses a grade change
+    is a traction or a braking step by its first grade (docs/validation.md)."""
+    cap = max(p_out + p_rise * ph.pmax * dt, p_floor * ph.pmax)
     if cap >= ph.pmax:
         return ph
     fg = ph.mtot * G
@@ -319,6 +319,16 @@ def power_rise_cap(ph, p_rise, p_floor, p_out, a_dem, vr, cosa, sina, dt, crv):
     if ph.me * a_dem + froll + fair + fg * sina < 0.0:
         return ph
     return phys_with(ph, cap, ph.fmax, ph.regen_share)
+
+
+@njit(cache=True, inline="always")
+def moving_start_power(ph, eta, v, cosa, sina, crv):
+    """The output power a run that starts at speed v (m/s) rises from under the power rise
+    limit: the power that holds v against the resistances and the grade, FR·v/ηT, within
+    [0, Pmax] (a vehicle that was cruising at v; 0 at rest)."""
+    fg = ph.mtot * G
+    froll, fair = resistance(ph, v, fg, cosa, crv)
+    return min(max((froll + fair + fg * sina) * v / eta, 0.0), ph.pmax)
 
 
 @njit(cache=True, inline="always")

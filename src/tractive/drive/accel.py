@@ -4,9 +4,11 @@ limit that binds in each speed band.
 The run is the cycle follower (:func:`tractive.drive.trip.follow_cycle`) on a trace that asks
 for more speed than the vehicle can reach at once, so every step is at the traction limit: the
 least of power (ηT·Pmax/v, seed §2.2.1), the motor force, the tabulated effort curve and the
-adhesion limit (:mod:`tractive.physics.adhesion`). Driver comfort limits do not apply (a test
-driver at full throttle). The limit that binds in each step is named with the NumPy law
-:func:`tractive.physics.forces.binding_limit` at the step's start speed.
+adhesion limit (:mod:`tractive.physics.adhesion`), and a vehicle's power rise limit
+(``power_rise_time``). Driver comfort limits do not apply (a test driver at full throttle). The
+limit that binds in each step is named with the NumPy law
+:func:`tractive.physics.forces.binding_limit` at the step's start speed, or "power rise" where
+the recorded step's output power is the power rise limit's cap.
 """
 
 from __future__ import annotations
@@ -23,7 +25,14 @@ from tractive.drive.cycles import MAX_TRACE_SPEED, DriveCycle
 from tractive.drive.result import Trip
 from tractive.drive.trip import follow_cycle
 from tractive.errors import InfeasibleError, ParameterError
-from tractive.physics.forces import binding_limit, equilibrium_speed, limit_names
+from tractive.physics.forces import (
+    binding_limit,
+    equilibrium_speed,
+    gravity_force,
+    limit_names,
+    resistance_parts,
+)
+from tractive.physics.records import pack_vehicle
 from tractive.physics.vehicle import Vehicle, load_vehicle
 from tractive.units import quantities
 
@@ -106,7 +115,8 @@ def acceleration_run(
     Raises :class:`~tractive.errors.InfeasibleError` when the vehicle cannot reach the speed
     (its equilibrium speed on the grade is lower, or it cannot start). The vehicle's line speed
     VL does not apply (a full-throttle test); the traction limits named per band are those of
-    :func:`tractive.physics.forces.binding_limit` (a battery's power limit is not named).
+    :func:`tractive.physics.forces.binding_limit` (a battery's power limit is not named) and
+    "power rise" (the vehicle's power rise limit).
     """
     veh = load_vehicle(vehicle)
     check_range(to_speed, "to_speed", low=0.0, low_open=True, high=150.0, unit="m/s")
@@ -154,8 +164,8 @@ def acceleration_run(
         )
     return AccelerationRun(
         veh, from_speed, to_speed, grade, time - t_roll, distance - rollout,
-        _bands(veh, t, v, grade, from_speed, to_speed, band, _rise_bound(veh, r)), trip, rollout,
-        t_roll,
+        _bands(veh, t, v, grade, from_speed, to_speed, band, _rise_bound(veh, r, grade)), trip,
+        rollout, t_roll,
     )  # fmt: skip
 
 
@@ -207,17 +217,23 @@ def _bands(
     return pd.DataFrame(rows)
 
 
-def _rise_bound(veh: Vehicle, r: np.ndarray) -> np.ndarray | None:
+def _rise_bound(veh: Vehicle, r: np.ndarray, grade: float) -> np.ndarray | None:
     """The steps of a full-traction run whose output power FT·v̄/ηT was held by the power rise
     limit (its cap max(the step before's + Pmax·Δt/τ, floor·Pmax) below Pmax and reached, to a
-    rounding), or None without the limit (as the kernel, tractive.drive.cycle_kernel)."""
-    if veh.power_rise_time is None:
+    rounding; Pmax the kernel's, e.g. a parallel hybrid's engine + motor; a run that starts
+    moving rises from the power that held its speed), or None without the limit (as the kernel,
+    tractive.drive._kernel_common.power_rise_cap)."""
+    rec = pack_vehicle(veh).params[0]
+    if rec["p_rise"] <= 0.0:
         return None
     dt = np.diff(r["t"])
     p = r["ft"][1:] * np.diff(r["s"]) / np.where(dt > 0, dt, 1.0) / r["eta"][1:]
-    p_max = veh.max_power
-    cap = np.maximum(np.append(0.0, p[:-1]) + p_max / veh.power_rise_time * dt,
-                     veh.power_rise_floor * p_max)  # fmt: skip
+    p_max = float(rec["pmax"])
+    v0 = float(r["v"][0])
+    froll, fair = resistance_parts(veh, v0, grade)
+    f_grav = float(gravity_force(veh.total_mass, grade))
+    p0 = min(max((float(froll) + float(fair) + f_grav) * v0 / float(r["eta"][1]), 0.0), p_max)
+    cap = np.maximum(np.append(p0, p[:-1]) + p_max * rec["p_rise"] * dt, rec["p_floor"] * p_max)
     return (cap < p_max) & (p >= cap * (1.0 - 1e-9))
 
 

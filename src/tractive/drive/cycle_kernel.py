@@ -49,6 +49,7 @@ traction_limits = _C.traction_limits
 electric_of = _C.electric_of
 electric_limits = _C.electric_limits
 power_rise_cap = _C.power_rise_cap
+moving_start_power = _C.moving_start_power
 book_powertrain = _H.book_powertrain
 book_series = _H.book_series
 book_parallel = _H.book_parallel
@@ -153,6 +154,9 @@ def cycle_run(veh, stages, curve, motors, drv, samples, dt, run, ledger, acc, tr
     fg = ph.mtot * G  # Mtot·g, as step_at takes it
     eta_rest = traction_limits(stage_v, stage_eta, nstage, ph.fmax, curve_v, curve_f, ncurve,
                                0.0)[0]  # fmt: skip
+    if p_rise > 0.0 and t == 0.0 and v > 0.0:  # a run that starts moving: as if cruising
+        p_out = moving_start_power(ph, traction_limits(stage_v, stage_eta, nstage, ph.fmax,
+                                   curve_v, curve_f, ncurve, v)[0], v, cosa, sina, 0.0)  # fmt: skip
     k = 0
     while k < max_steps and not done:
         t1 = min(t + dt, t_end)

@@ -60,6 +60,7 @@ traction_limits = _C.traction_limits
 electric_of = _C.electric_of
 electric_limits = _C.electric_limits
 power_rise_cap = _C.power_rise_cap
+moving_start_power = _C.moving_start_power
 book_powertrain = _H.book_powertrain
 hybrid_of = _H.hybrid_of
 dwell_step = _H.dwell_step
@@ -80,11 +81,10 @@ step computed in full, and compare."""
 @njit(cache=True, fastmath=False, error_model="numpy")
 def quotient(x, y):
     """x / y rounded once (IEEE division). Compiled without the kernel's "arcp" (set here: a
-    callee inherits its caller's fastmath flags otherwise), so that LLVM
-    cannot turn it into x · (1/y) with the reciprocal of other divisions by y (it does so
-    within a basic block, and the block's other divisions depend on the code compiled around
-    it: the acceleration of the step that comes to rest then changed by an ulp with the
-    powertrain's code left out of the loop). A small function: LLVM inlines it."""
+    callee inherits its caller's fastmath flags otherwise), so that LLVM cannot turn it into
+    x · (1/y) with the reciprocal of other divisions by y (it does so within a basic block, and
+    the block's other divisions depend on the code compiled around it: the acceleration of the
+    step that comes to rest changed by an ulp with the powertrain's code out of the loop)."""
     return x / y
 
 
@@ -172,6 +172,9 @@ def route_run(veh, stages, curve, motors, drv, grades, limits, stops, dt, run, l
     sina = grade * cosa
     crv = grades[ig]["curve"]
     eta0 = transmission_eta(stage_v, stage_eta, nstage, 0.0)
+    if p_rise > 0.0 and t == 0.0 and v > 0.0:  # a run that starts moving: as if cruising
+        p_out = moving_start_power(ph, transmission_eta(stage_v, stage_eta, nstage, v), v, cosa,
+                                   sina, crv)  # fmt: skip
     k = 0
     while k < max_steps and not done:
         moved = False

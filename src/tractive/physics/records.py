@@ -49,8 +49,8 @@ VEHICLE = np.dtype(
         ("inv_me", F8),  # 1/ME, 1/kg
         ("pmax", F8),  # max motor power Pmax, W
         ("fmax", F8),  # motor force limit FM at the wheel, N (inf: none)
-        ("p_rise", F8),  # power rise limit Pmax/τ, W/s (0: none), and its floor, W:
-        ("p_floor", F8),  # output power <= max(the step before's + p_rise·Δt, p_floor)
+        ("p_rise", F8),  # power rise limit 1/τ, 1/s (0: none), and its floor, share of pmax:
+        ("p_floor", F8),  # output power <= max(the step before's + p_rise·pmax·Δt, p_floor·pmax)
         ("curve_k", F8),  # 1: curve resistance applies (rail), 0: not (road)
         ("adh_share", F8),  # static share of the weight on the driven axles
         ("adh_x", F8),  # weight transfer ±h/L (front +, rear −, all wheels 0)
@@ -293,8 +293,8 @@ def _columns(fields: Mapping[str, Any]) -> dict[str, Any]:
         "inv_me": 1.0 / me,
         "pmax": col("max_power"),
         "fmax": fmax,
-        "p_rise": col("max_power") / np.where(np.isfinite(tau), tau, np.inf),
-        "p_floor": col("power_rise_floor") * col("max_power"),
+        "p_rise": 1.0 / np.where(np.isfinite(tau), tau, np.inf),
+        "p_floor": col("power_rise_floor"),
         "curve_k": col("curve_k"),
         **{key: col(key) for key in ADHESION_KEYS},
         "adh_k": limit_per_weight(col("adh_mu0"), col("adh_share"), col("adh_x")),
