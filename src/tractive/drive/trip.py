@@ -83,17 +83,6 @@ def time_out_unfinished(runs: np.ndarray) -> None:
     runs["status"][~runs["done"].astype(bool)] = R.STATUS_TIMEOUT
 
 
-def refuse_power_rise(params: np.ndarray, field: str = "power_rise_time") -> None:
-    """The microsimulation does not model the power rise limit (the trip kernels do: routes,
-    drive cycles, acceleration runs): refuse a packed vehicle that has one, rather than run a
-    faster vehicle than the one given."""
-    if np.any(params["p_rise"] > 0.0):
-        raise ParameterError(
-            field,
-            "the microsimulation does not model the power rise limit (trips do); leave it unset",
-        )
-
-
 @quantities("initial_speed", "line_speed")
 def check_initial_speed(initial_speed: Any, line_speed: float, route: Route) -> float:
     """The speed at the start of a route trip (m/s) if it lies within [0, min(VL, the limit at

@@ -21,7 +21,7 @@ import numpy as np
 
 from tractive.drive.batch import vehicle_fields
 from tractive.drive.options import DriverOptions
-from tractive.drive.trip import refuse_power_rise, simulate
+from tractive.drive.trip import simulate
 from tractive.errors import ParameterError
 from tractive.microsim import layout as M
 from tractive.microsim.laws import equilibrium_gap
@@ -149,8 +149,13 @@ def pack_fleet(sc: Scenario) -> M.Fleet:
                 f"{v.name!r} has {what}: the microsimulation keeps the constant efficiency "
                 "chain; use a vehicle without them (trips model them)",
             )
+        if v.power_rise_time is not None:  # a faster vehicle than the one given otherwise
+            raise ParameterError(
+                f"classes[{k}].vehicle",
+                f"{v.name!r} has a power_rise_time: the microsimulation does not model the power "
+                "rise limit; leave it unset (trips model it)",
+            )
     vr = K.pack_vehicles(vehicle_fields(vehicles), len(vehicles), vehicles)
-    refuse_power_rise(vr.params, "classes[].vehicle.power_rise_time")
     kt = max(1, max(len(c.trace) for c in sc.classes))
     traces = np.zeros((len(sc.classes), kt), dtype=M.TRACE)
     traces["t"] = np.inf
