@@ -6,6 +6,7 @@ Pmax·Δt/τ, floor·Pmax); braking is not limited; the microsimulation refuses 
 from __future__ import annotations
 
 import dataclasses
+import sys
 
 import numpy as np
 import pytest
@@ -14,6 +15,7 @@ import tractive as T
 from tractive import microsim
 from tractive.drive.accel import acceleration_run
 from tractive.errors import ParameterError
+from tractive.physics import records as R
 from tractive.physics.records import pack_vehicle
 
 P_MAX = 100e3
@@ -183,3 +185,40 @@ def test_the_microsimulation_refuses_the_limit() -> None:
 def test_floor_without_rise_time_is_refused() -> None:
     with pytest.raises(ParameterError, match="power_rise_floor"):
         ramped(power_rise_time=None, power_rise_floor=0.1)
+
+
+@pytest.mark.parametrize("name", ["electric-bus", "petrol-car"])
+def test_the_kernels_match_their_uncompiled_source_with_the_limit(name: str) -> None:
+    """Reference: the same kernel sources run uncompiled (``tractive.reference.load()``). With
+    the limit and its floor, a route trip (a battery bus with regeneration, an engine car) and
+    UDDS followed at dt = 1 s agree in every recorded row, the final state (the last step's
+    output power included), the ledger and the phase totals (1e-9)."""
+    from tractive import reference
+    from tractive.drive import cycle_kernel, route_kernel
+    from tractive.drive.options import DriverOptions
+
+    veh = T.preset(name).replace(power_rise_time=6.0, power_rise_floor=0.1)
+    vr = pack_vehicle(veh)
+    drv = R.pack_driver(DriverOptions())
+    reference.load()  # the uncompiled modules, registered under *_reference
+    ref_route = sys.modules["tractive.drive.route_kernel_reference"]
+    ref_cycle = sys.modules["tractive.drive.cycle_kernel_reference"]
+    samples = R.pack_cycle(T.cycle_preset("udds"))
+    route_args = (*vr, drv, *R.pack_route(T.route_preset("demo-urban")), 0.1)
+    cycle_args = (*vr, drv, samples, 1.0)
+    for entry, args, n, kernels in (
+        ("route_chunk", route_args, 60_000, (route_kernel, ref_route)),
+        ("cycle_chunk", cycle_args, 1_500, (cycle_kernel, ref_cycle)),
+    ):
+        out = []
+        for mod in kernels:
+            run, led, acc = R.new_runs(1, 0.0)
+            traj = np.zeros(n, dtype=R.TRAJ)
+            k = getattr(mod, entry)(*args, run, led, acc, traj, n)
+            assert k < n
+            state = np.array([float(run[f][0]) for f in R.RUN.names or ()])
+            out.append((R.as_floats(traj[:k], R.NREC), state, R.as_floats(led, R.NLEDGER),
+                        R.as_floats(acc, R.NACC)))  # fmt: skip
+        for c, r in zip(*out, strict=True):
+            np.testing.assert_allclose(c, r, rtol=1e-9, atol=1e-9)
+        assert out[0][1][list(R.RUN.names or ()).index("p_out")] >= 0.0
