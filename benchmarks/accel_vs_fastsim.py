@@ -52,10 +52,8 @@ import pandas as pd
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parent / "tests"))
-from test_validation_accel import MPH60, vehicle_of  # noqa: E402  (the validation's mapping)
+from test_validation_accel import run_file  # noqa: E402  (the validation's own runs)
 from vs_fastsim import DEFAULT_VENV, ensure_venv  # noqa: E402
-
-from tractive.drive.accel import ROLLOUT_1FT, acceleration_run  # noqa: E402
 
 DATA = HERE.parent / "tests" / "data" / "validation"
 FILES = {"validation file": DATA / "accel_0_60.csv", "others": DATA / "accel_0_60_fastsim_set.csv"}
@@ -121,17 +119,13 @@ print(json.dumps(res))
 
 
 def cars() -> pd.DataFrame:
-    """The rows of both data files, with the file each comes from."""
-    frames = [pd.read_csv(path).assign(file=key) for key, path in FILES.items()]
-    return pd.concat(frames, ignore_index=True)
-
-
-def tractive_times(df: pd.DataFrame) -> list[float]:
-    """tractive's 0-60 mph times (s) of the rows, as the validation test runs them."""
-    return [
-        acceleration_run(vehicle_of(row), MPH60, dt=0.02, rollout=ROLLOUT_1FT).time
-        for _, row in df.iterrows()
+    """The rows of both data files, with the file each comes from and tractive's 0-60 mph time
+    (s) as the validation test runs it (its ``run_file``)."""
+    frames = [
+        pd.read_csv(path).assign(file=key, tractive_s=run_file(path)["model_s"].to_numpy())
+        for key, path in FILES.items()
     ]
+    return pd.concat(frames, ignore_index=True)
 
 
 def run_worker(venv: Path, code: str, *args: str) -> dict[str, Any]:
@@ -189,7 +183,6 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--venv", type=Path, default=DEFAULT_VENV, help="FASTSim 3.1's environment")
     args = ap.parse_args(argv)
     df = cars()
-    df["tractive_s"] = tractive_times(df)
     errs = ["tractive %"]
     if not args.skip_fastsim:
         f2, f3 = fastsim_times(df, args.venv)

@@ -168,7 +168,9 @@ def test_validation_accel_first_band_is_traction_limited(results: pd.DataFrame) 
             assert first[car] == limit, car
 
 
-def test_validation_accel_on_the_26_other_cars_of_fastsims_benchmark() -> None:
+def test_validation_accel_on_the_26_other_cars_of_fastsims_benchmark(
+    results: pd.DataFrame,
+) -> None:
     """Published 0-60 mph times of the 26 other cars of NREL FASTSim's own benchmark
     (``accel_0_60_fastsim_set.csv``, rows of FASTSim's database, README), the same code and
     defaults: median |error| over the 26 engine and battery-electric cars of both files
@@ -178,7 +180,7 @@ def test_validation_accel_on_the_26_other_cars_of_fastsims_benchmark() -> None:
     6.3 %)."""
     others = run_file(OTHERS)
     print(others.round(3).to_string())
-    both = pd.concat([run_file(DATA), others], ignore_index=True)
+    both = pd.concat([results, others], ignore_index=True)
     assert len(set(both["vehicle"])) == len(both)  # no car in both files
     assert float(np.median(np.abs(main_cars(others)["error"]))) <= 0.045
     assert float(np.median(np.abs(main_cars(both)["error"]))) <= 0.05
