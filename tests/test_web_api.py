@@ -14,8 +14,10 @@ import pytest
 from fastapi.testclient import TestClient
 
 import tractive as tv
+from tractive.io.jsonable import jsonable
 from tractive.traffic import arrivals, capacity, flow, los, modes, rail
 from tractive.web import create_app
+from tractive.web.inputs import round_significant
 
 API = "/api/v1"
 
@@ -77,7 +79,8 @@ def test_trip_equals_simulate(client):
     df = trip.to_pandas()
     assert s["samples"] == len(df) and s["points"] <= 501
     cols = s["columns"]
-    assert cols["time_s"][0] == df["time_s"].iloc[0] and cols["time_s"][-1] == df["time_s"].iloc[-1]
+    first, last = jsonable(df["time_s"].iloc[[0, -1]].to_numpy())  # JSON's 13 digits
+    assert cols["time_s"][0] == first and cols["time_s"][-1] == last
     k = s["stride"]
     np.testing.assert_allclose(
         cols["speed_kmh"][:-1], df["speed_kmh"].to_numpy()[::k][: len(cols["speed_kmh"]) - 1]
@@ -96,8 +99,8 @@ def test_demo_equals_the_demo_trip(client):
 
 def test_demo_series_phases_and_ledger_are_the_trips(client):
     """The series holds exactly the plotted columns of ``Trip.columns`` at every stride-th
-    sample (JSON keeps a float64 exactly), the phases are the phase table's rows and the
-    ledger the ledger's terms."""
+    sample (to JSON's 13 significant digits, exactly: ``round_significant``), the phases are
+    the phase table's rows and the ledger the ledger's terms (written as JSON writes them)."""
     from tractive.web.limits import SERIES_COLUMNS
 
     data = client.get(f"{API}/demo?points=700").json()
@@ -112,11 +115,13 @@ def test_demo_series_phases_and_ledger_are_the_trips(client):
     for name, values in s["columns"].items():
         expect = full[name][idx]
         if expect.dtype.kind == "f":
-            np.testing.assert_array_equal(np.array(values, dtype=float), expect, err_msg=name)
+            np.testing.assert_array_equal(
+                np.array(values, dtype=float), round_significant(expect), err_msg=name
+            )
         else:
             assert values == expect.tolist(), name
-    assert data["phases"] == trip.phase_table().to_dict(orient="records")
-    assert data["ledger"] == {k: float(v) for k, v in trip.ledger.columns().items()}
+    assert data["phases"] == jsonable(trip.phase_table().to_dict(orient="records"))
+    assert data["ledger"] == jsonable(trip.ledger.columns())
 
 
 def test_cycle_equals_follow_cycle(client):
@@ -272,20 +277,20 @@ def test_accel_equals_the_python_api_and_the_cli_json(client, capsys):
 
     got = post(client, "/accel", {"vehicle": "car", "to_speed": "100 km/h"})
     run = acceleration_run("car", 100 / 3.6)
-    assert got["time_s"] == run.time and got["distance_m"] == run.distance
+    assert got["time_s"] == jsonable(run.time) and got["distance_m"] == jsonable(run.distance)
     assert [b["limit"] for b in got["bands"]] == list(run.bands["limit"])
-    assert [b["time_s"] for b in got["bands"]] == list(run.bands["time_s"])
+    assert [b["time_s"] for b in got["bands"]] == jsonable(list(run.bands["time_s"]))
     with pytest.raises(SystemExit):
         main(["accel", "--vehicle", "car", "--to", "100km/h", "--json"])
     assert json.loads(capsys.readouterr().out) == got  # one builder (drive.report.accel_report)
     slow = post(client, "/accel", {"vehicle": "urban-bus", "to_speed": 30, "grade": 4,
                                    "band": "10 km/h", "dt": "0.1 s"})  # fmt: skip
     ref = acceleration_run("urban-bus", 30 / 3.6, grade=0.04, band=10 / 3.6, dt=0.1)
-    assert slow["time_s"] == ref.time and len(slow["bands"]) == 3
+    assert slow["time_s"] == jsonable(ref.time) and len(slow["bands"]) == 3
     # the magazines' one-foot rollout, as the CLI's --rollout 1ft
     timed = post(client, "/accel", {"vehicle": "car", "to_speed": "60 mph", "rollout": "1 ft"})
     ref = acceleration_run("car", 60 * 0.44704, rollout=0.3048)
-    assert timed["time_s"] == ref.time and timed["rollout_m"] == pytest.approx(0.3048)
+    assert timed["time_s"] == jsonable(ref.time) and timed["rollout_m"] == pytest.approx(0.3048)
     with pytest.raises(SystemExit):
         main(["accel", "--vehicle", "car", "--to", "60mph", "--rollout", "1ft", "--json"])
     assert json.loads(capsys.readouterr().out) == timed

@@ -213,9 +213,43 @@ def _fallback(obj: Any) -> Any:
     raise TypeError(f"{type(obj).__name__} is not JSON serialisable")
 
 
+def round_significant(a: np.ndarray) -> np.ndarray:
+    """Float array ``a`` to ``SIGNIFICANT_DIGITS`` significant digits, as :func:`jsonable`
+    writes a float: m / 10**k with the integer m of that many digits is correctly rounded, so
+    it is the double that the decimal reads as. Values whose power of ten is not exact in a
+    double (below 1e-11 or from 1e23 in magnitude; rare) go through :func:`jsonable` one by
+    one; zeros and non-finite values are kept."""
+    from tractive.io.jsonable import SIGNIFICANT_DIGITS
+
+    out = np.array(a, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k = SIGNIFICANT_DIGITS - 1 - np.floor(np.log10(np.abs(out)))
+    ok = np.isfinite(k) & (np.abs(k) <= 22)
+    v, kk = out[ok], k[ok]
+    p = 10.0 ** np.abs(kk)
+    out[ok] = np.where(kk >= 0, np.round(v * p) / p, np.round(v / p) * p)
+    rest = np.flatnonzero(np.isfinite(k) & ~ok)
+    out.flat[rest] = [jsonable(float(x)) for x in out.flat[rest]]
+    return out
+
+
+def _tidy(obj: Any) -> Any:
+    """``obj`` with its floats and float arrays to the JSON answers' significant digits."""
+    if isinstance(obj, dict):
+        return {k: _tidy(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_tidy(v) for v in obj]
+    if isinstance(obj, float | np.floating):
+        return jsonable(obj)
+    if isinstance(obj, np.ndarray) and obj.dtype.kind == "f":
+        return round_significant(obj)
+    return obj
+
+
 def dumps(obj: Any) -> bytes:
-    """Compact JSON of ``obj``, UTF-8: NaN and ±inf as null, numpy arrays as lists (orjson,
-    which encodes a float array in C; the rest as :func:`jsonable`)."""
+    """Compact JSON of ``obj``, UTF-8: NaN and ±inf as null, floats to the significant digits
+    of :func:`jsonable` (float arrays by :func:`round_significant`), numpy arrays as lists
+    (orjson, which encodes a float array in C; the rest as :func:`jsonable`)."""
     return orjson.dumps(
-        obj, default=_fallback, option=orjson.OPT_SERIALIZE_NUMPY | orjson.OPT_NON_STR_KEYS
+        _tidy(obj), default=_fallback, option=orjson.OPT_SERIALIZE_NUMPY | orjson.OPT_NON_STR_KEYS
     )
