@@ -588,6 +588,92 @@ def test_fastsim_map_grid_not_finite_or_unsorted_names_the_key(bad, match):
     assert exc.value.field == "pt_type.BatteryElectricVehicle.em.eff_interp_achieved"
 
 
+ALL_FASTSIM = sorted((DATA / "fastsim").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", ALL_FASTSIM, ids=lambda p: p.stem)
+def test_fastsim_resources_have_no_key_left_unread(path):
+    """Every key of FASTSim's own resource files (and of its to_yaml dump) is mapped, listed as
+    not imported, or known to have no effect (run state, component masses, derived maps)."""
+    r = quiet(import_fastsim, path)
+    assert not [n for n in r.not_imported if "does not read" in n]
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "key"),
+    [
+        ("mass_kilograms: 1644.2724500334996",
+         "mass_kilograms: 1644.2724500334996\nextra_unknown_key: 5", "extra_unknown_key"),
+        ("  drag_coef: 0.393", "  drag_coef: 0.393\n  drag_coefficient: 0.3",
+         "chassis.drag_coefficient"),
+        ("      pwr_ramp_lag_seconds: 6.0", "      pwr_ramp_lag_seconds: 6.0\n      ramp_lag_s: 4",
+         "pt_type.Conv.fc.ramp_lag_s"),
+    ],
+)  # fmt: skip
+def test_fastsim_key_it_does_not_know_is_listed_not_dropped(old, new, key):
+    """A key tractive does not read (a misspelling, a key of another program) is a line of
+    what was not imported, not a silent loss; the file's own drag coefficient stays."""
+    text = FUSION.read_text()
+    assert old in text
+    r = quiet(import_fastsim, text.replace(old, new, 1))
+    assert f"{key}: a key tractive does not read (not imported)" in r.not_imported
+    assert r.vehicle.drag_coefficient == 0.393
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "match"),
+    [
+        (
+            "pwr_out_max_init_watts: 21750.0",
+            "pwr_out_max_init_watts: -21750.0",
+            r"fc\.pwr_out_max_init: must be >= 0 W",
+        ),
+        (
+            "pwr_ramp_lag_seconds: 6.0",
+            "pwr_ramp_lag_seconds: -6.0",
+            r"fc\.pwr_ramp_lag: must be in \(0, 600\] s",
+        ),
+        (
+            "pwr_ramp_lag_seconds: 6.0",
+            "pwr_ramp_lag_seconds: 700.0",
+            r"fc\.pwr_ramp_lag: must be in \(0, 600\] s",
+        ),
+        (
+            "pwr_out_max_watts: 130500.0",
+            "pwr_out_max_watts: 0.0",
+            r"fc\.pwr_out_max: must be > 0 W",
+        ),
+        (
+            "pwr_ramp_lag_seconds: 6.0",
+            "pwr_ramp_lag_seconds: .nan",
+            r"pwr_ramp_lag_seconds: must be a finite number",
+        ),
+        ("pwr_ramp_lag_seconds: 6.0", "pwr_ramp_lag_meters: 6.0", "has the wrong dimension"),
+    ],
+)
+def test_fastsim_engine_ramp_out_of_range_names_the_key(old, new, match):
+    """The engine power ramp's keys are checked where they are read: a negative initial power
+    was FASTSim's 1/10 fallback, a negative lag dropped the ramp, a zero engine power divided by
+    zero; each is now an error naming the file's key."""
+    text = FUSION.read_text()
+    assert old in text
+    with pytest.raises(ParameterError, match=match) as exc:
+        quiet(import_fastsim, text.replace(old, new, 1))
+    assert "\n" not in str(exc.value) and str(FUSION) not in str(exc.value)
+
+
+def test_fastsim_start_stop_times_and_a_binding_fuel_storage_limit_are_listed():
+    r = quiet(import_fastsim, PACIFICA)
+    lines = " ".join(r.not_imported)
+    assert "StartStop.time_delay_after_stop_until_fc_can_turn_off = 1.0 s" in lines
+    assert "fs:" not in lines  # 2 MW of fuel power: it cannot bind
+    low = FUSION.read_text().replace("pwr_out_max_watts: 1000000.0", "pwr_out_max_watts: 100000.0")
+    r = quiet(import_fastsim, low)
+    assert any(n.startswith("pt_type.Conv.fs: pwr_out_max = 100000.0 W") for n in r.not_imported)
+    slow = FUSION.read_text().replace("pwr_ramp_lag_seconds: 1.0", "pwr_ramp_lag_seconds: 10.0")
+    assert any("fuel storage's power limit" in n for n in quiet(import_fastsim, slow).not_imported)
+
+
 def test_fastsim_exponent_without_a_dot_is_a_number():
     """Found by the fuzz: ``1e5`` (a number in YAML 1.2 and in FASTSim) was read by PyYAML's
     YAML 1.1 rules as the text "1e5" and refused as not a number."""
@@ -679,6 +765,39 @@ def test_epa_ambiguous_and_empty_queries_list_candidates():
             ParameterError, match=r"row: must be a data row in \[0, 35\] \(got -1\)"
         ):
             import_epa_testcar(TSTCAR, negative)
+
+
+@pytest.mark.parametrize(
+    ("row", "match"),
+    [
+        ("make=Tesla,make=Ford", r"row: 'make' given twice"),  # the second replaced the first
+        (True, "row: expected a row number or key=value pairs, got True"),  # was int('True')
+        (1.5, "row: expected a row number or key=value pairs, got 1.5"),
+        ("1.5", "row: a row number is a whole number"),
+    ],
+)
+def test_epa_row_given_twice_or_not_a_row_is_refused(row, match):
+    with pytest.raises(ParameterError, match=match) as exc:
+        import_epa_testcar(TSTCAR, row)
+    assert str(TSTCAR) in str(exc.value)
+
+
+@pytest.mark.parametrize(
+    ("column", "value", "match"),
+    [
+        ("Target Coef A (lbf)", "nan", r"Target Coef A \(lbf\): data row \d+: must be finite"),
+        ("Rated Horsepower", "inf", r"Rated Horsepower: data row \d+: must be finite"),
+        ("Equivalent Test Weight (lbs.)", "1", r"must be >= 1000 lb, the lightest"),
+        ("Test Fuel Type Description", "CNG", r"unknown fuel 'CNG'; tractive reads electricity"),
+    ],
+)
+def test_epa_cell_out_of_range_names_its_column_and_row(tmp_path, column, value, match):
+    """A NaN read as "nan lbf" (a message about units), a test weight of 1 lb blamed the
+    rotating mass factor it gave, an unknown fuel named neither file nor row."""
+    path = _camry(tmp_path, "edited", {column: value})
+    with pytest.raises(ParameterError, match=match) as exc:
+        import_epa_testcar(path, 0)
+    assert str(path) in str(exc.value)
 
 
 def test_epa_compact_validation_table():
@@ -933,7 +1052,8 @@ def test_epa_zero_test_weight_is_an_error_naming_the_weight(tmp_path):
 
     for weight in ("0", "-3875", "nan"):
         path = _camry(tmp_path, f"etw{weight}", {"Equivalent Test Weight (lbs.)": weight})
-        with pytest.raises(ParameterError, match=r"Equivalent Test Weight \(lbs.\): .*> 0 lb"):
+        match = r"Equivalent Test Weight \(lbs.\): .*(>= 1000 lb|finite)"
+        with pytest.raises(ParameterError, match=match):
             quiet(import_epa_testcar, path, 0)
     res = runner.invoke(app, ["import", "epa", str(tmp_path / "etw0.csv"), "--row", "0"])
     assert res.exit_code == 2 and "Equivalent Test Weight (lbs.)" in res.stderr

@@ -13,6 +13,7 @@ give different vehicles are an error that lists them.
 from __future__ import annotations
 
 import io
+import math
 import re
 from pathlib import Path
 from typing import Any
@@ -26,6 +27,11 @@ LB = 0.45359237
 """kg per avoirdupois pound (exact)."""
 
 # short name -> (column of EPA's Test Car List, column of the compact validation table)
+MIN_ETW_LB = 1000.0
+"""lb: the lightest equivalent test weight class of the EPA's dynamometer tests (40 CFR
+1066.805, Table 1: loaded vehicle weight up to 1062 lb); a lighter row is a data error (at a few
+pounds the wheels' inertia alone would exceed the test mass)."""
+
 COLUMNS: dict[str, tuple[str, str | None]] = {
     "make": ("Represented Test Veh Make", "make"),
     "model": ("Represented Test Veh Model", "model"),
@@ -72,8 +78,8 @@ CHARGE_DEPLETING = "Charge Depleting"
 engine-fuelled test vehicle with such a test is a plug-in hybrid (BMW 330e, Ferrari SF90)."""
 
 
-def _carrier(fuel: str) -> str:
-    """Energy carrier from EPA's Test Fuel Type Description."""
+def _carrier(fuel: str, i: int, where: str) -> str:
+    """Energy carrier from EPA's Test Fuel Type Description (of data row ``i`` in ``where``)."""
     f = fuel.lower()
     if "electric" in f:
         return "electricity"
@@ -83,7 +89,12 @@ def _carrier(fuel: str) -> str:
         return "hydrogen"
     if any(w in f for w in ("gasoline", "e85", "ethanol", "regular", "premium", "e10")):
         return "petrol"
-    raise ParameterError("Test Fuel Type Description", f"unknown fuel {fuel!r}")
+    raise ParameterError(
+        "Test Fuel Type Description",
+        f"data row {i}: unknown fuel {fuel!r}; tractive reads electricity, diesel, hydrogen and "
+        "gasoline (also E10, E85, ethanol, regular, premium)",
+        where,
+    )
 
 
 def _read_table(path: str | Path) -> tuple[Any, str, str]:
@@ -124,10 +135,14 @@ def _query(spec: str, table: Any, kind: str, where: str) -> dict[str, str]:
         key, sep, value = pair.partition("=")
         key = key.strip()
         if not sep or not key:
-            raise ParameterError("row", f"expected key=value pairs, got {pair!r}")
+            raise ParameterError("row", f"expected key=value pairs, got {pair!r}", where)
         col = _column_of(key, table, kind)
         if col is None:
-            raise ParameterError("row", f"unknown key {key!r}; {did_you_mean(key, QUERY_KEYS)}")
+            raise ParameterError(
+                "row", f"unknown key {key!r}; {did_you_mean(key, QUERY_KEYS)}", where
+            )
+        if col in out:  # the second would replace the first without a word
+            raise ParameterError("row", f"{key!r} given twice (column {col!r})", where)
         out[col] = value.strip()
     return out
 
@@ -151,13 +166,23 @@ def _facts(table: Any, kind: str, i: int, where: str) -> dict[str, Any]:
 
     def number(key: str) -> float:
         text = cell(key)
+        col = COLUMNS[key][pick]
         try:
-            return float(text)
+            value = float(text)
         except ValueError:
-            col = COLUMNS[key][pick]
             raise ParameterError(
                 str(col), f"data row {i}: expected a number, got {text!r}", where
             ) from None
+        if not math.isfinite(value):
+            raise ParameterError(str(col), f"data row {i}: must be finite (got {text!r})", where)
+        if key == "etw" and value < MIN_ETW_LB:
+            raise ParameterError(
+                str(col),
+                f"data row {i}: must be >= {MIN_ETW_LB:g} lb, the lightest equivalent test "
+                f"weight class (40 CFR 1066.805; got {text})",
+                where,
+            )
+        return value
 
     drive = cell("drive").upper()
     if drive not in DRIVE_CODES:
@@ -176,7 +201,7 @@ def _facts(table: Any, kind: str, i: int, where: str) -> dict[str, Any]:
         "c": number("c"),
         "hp": number("hp"),
         "drive": DRIVE_CODES[drive],
-        "carrier": _carrier(fuel) if kind == "full" else "electricity",
+        "carrier": _carrier(fuel, i, where) if kind == "full" else "electricity",
     }
 
 
@@ -191,6 +216,10 @@ def _select(table: Any, kind: str, where: str, row: int | str) -> tuple[list[int
     """The matching rows (all giving the same vehicle) and their facts."""
     n = len(table)
     text = str(row).strip()
+    if isinstance(row, bool) or not isinstance(row, int | str):
+        raise ParameterError("row", f"expected a row number or key=value pairs, got {row!r}", where)
+    if re.fullmatch(r"[-+]?\d*\.\d*(e[-+]?\d+)?", text, re.IGNORECASE) and "=" not in text:
+        raise ParameterError("row", f"a row number is a whole number (got {text!r})", where)
     if isinstance(row, int) or text.isdigit() or (text[:1] == "-" and text[1:].isdigit()):
         i = int(text)
         if not 0 <= i < n:

@@ -10,6 +10,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from tractive.errors import ParameterError
 from tractive.io.importers.base import BATTERY_CHAIN, Builder, ImportReport
 from tractive.io.importers.fastsim_hybrid import fs_hybrid
@@ -20,9 +22,10 @@ from tractive.io.importers.fastsim_read import (
     is_none,
     read_fastsim,
     show_quantity,
+    unread_keys,
 )
 from tractive.io.importers.powertrain import fs_electric, fs_engine, fs_number
-from tractive.units import to_si
+from tractive.physics.engine import DEFAULT_MAPS
 
 FASTSIM_POWERTRAINS = {
     "Conv": "conventional",
@@ -58,7 +61,8 @@ def _fs_powertrain(b: Builder, data: dict[str, Any]) -> None:
     if len(pt) != 1 or next(iter(pt)) not in FASTSIM_POWERTRAINS:
         known = ", ".join(FASTSIM_POWERTRAINS)
         raise ParameterError("pt_type", f"expected one of {known} (got {list(pt)})", b.where)
-    variant, body = next(iter(pt.items()))
+    variant = next(iter(pt))
+    body = pt[variant]
     kind = FASTSIM_POWERTRAINS[variant]
     body = body if isinstance(body, dict) else {}
     fc, em, res = body.get("fc"), body.get("em"), body.get("res")
@@ -142,13 +146,65 @@ def _fs_power_rise(b: Builder, fc: dict[str, Any], lag: str, p: str) -> None:
     """A conventional car's engine power ramp as the power rise limit: FASTSim 3's engine output
     at most max(the step before's + Pmax·Δt/``pwr_ramp_lag``, ``pwr_out_max_init``), the
     initial power Pmax/10 when not given (FASTSim's FuelConverter.set_curr_pwr_out_max)."""
-    p_max = to_si(fs_get(fc, "pwr_out_max", b.where), "W", "pwr_out_max")
+    from tractive.units import parse_quantity
+
+    def si(text: str, unit: str, key: str) -> float:
+        return float(parse_quantity(text, unit, f"{p}.fc.{key}", b.where))
+
+    p_max = si(str(fs_get(fc, "pwr_out_max", b.where)), "W", "pwr_out_max")
     init = fs_get(fc, "pwr_out_max_init", b.where)
-    p_init = to_si(init, "W", "pwr_out_max_init") if init is not None else 0.0
+    p_init = si(init, "W", "pwr_out_max_init") if init is not None else 0.0
+    if not p_init >= 0.0:
+        raise ParameterError(
+            f"{p}.fc.pwr_out_max_init", f"must be >= 0 W (0: Pmax/10; got {init})", b.where
+        )
+    if not p_max > 0.0:  # the Vehicle's max_power check, before the share divides by it
+        raise ParameterError(f"{p}.fc.pwr_out_max", f"must be > 0 W (got {p_max:g} W)", b.where)
+    if not 0.0 < si(lag, "s", "pwr_ramp_lag") <= 600.0:  # power_rise_time's range, by its key
+        raise ParameterError(f"{p}.fc.pwr_ramp_lag", f"must be in (0, 600] s (got {lag})", b.where)
     b.set("power_rise_time", lag, f"{p}.fc.pwr_ramp_lag (engine power ramp)")
     floor = p_init / p_max if p_init > 0 else 0.1
     b.set("power_rise_floor", min(floor, 1.0),
           f"{p}.fc.pwr_out_max_init / pwr_out_max (none or 0: FASTSim's 1/10)")  # fmt: skip
+
+
+STARTSTOP_NOT_IMPORTED = {
+    "fc_min_time_on": "the engine's minimum on-time (tractive: off whenever the vehicle stands)",
+    "time_delay_after_stop_until_fc_can_turn_off": (
+        "the engine's delay before it stops (tractive: off from the first standing step)"
+    ),
+    "stopped_speed_threshold": "the speed below which the engine may stop (tractive: at rest)",
+}
+"""FASTSim 3.1's StartStop times that tractive's rule has not: each listed when > 0."""
+
+
+def _fuel_storage_power(b: Builder, fs: Any, p: str) -> None:
+    """FASTSim's fuel storage limits, ``fs.pwr_out_max`` and its ramp ``fs.pwr_ramp_lag``:
+    tractive does not limit the fuel flow, so they are read with no effect where they cannot
+    bind (the engine's fuel power at full output, Pmax/η(1) of its map, within pwr_out_max and
+    reached within 1 s at pwr_out_max/pwr_ramp_lag: 1 MW and 1 s in FASTSim's resources), and
+    listed as not imported otherwise."""
+    from tractive.units import parse_quantity
+
+    limit, lag = fs_get(fs, "pwr_out_max", b.where), fs_get(fs, "pwr_ramp_lag", b.where)
+    if limit is None and lag is None:
+        return
+    engine = b.values.get("engine")
+    carrier = b.values.get("energy_carrier", "")
+    full = None
+    if isinstance(engine, dict) and isinstance(engine.get("max_power"), str):
+        points = engine.get("efficiency_map") or DEFAULT_MAPS.get(carrier)
+        if points and points[-1][1] > 0.0:
+            full = parse_quantity(engine["max_power"], "W", "fc.pwr_out_max") / points[-1][1]
+    p_fs = parse_quantity(limit, "W", f"{p}.fs.pwr_out_max", b.where) if limit else np.inf
+    t_fs = parse_quantity(lag, "s", f"{p}.fs.pwr_ramp_lag", b.where) if lag else 0.0
+    if full is not None and full <= p_fs and t_fs * full <= p_fs * 1.0:
+        return
+    shown = ", ".join(f"{k} = {v}" for k, v in (("pwr_out_max", limit), ("pwr_ramp_lag", lag)) if v)
+    b.not_imported.append(
+        f"{p}.fs: {shown}: the fuel storage's power limit (tractive does not limit the fuel "
+        "flow; it may bind on this engine)"
+    )
 
 
 def _fs_not_imported(
@@ -173,7 +229,7 @@ def _fs_not_imported(
             b.not_imported.append(f"{p}.fc: engine of fuel {b.values['energy_carrier']} "
                                   "(no engine model; constant energy chain)")  # fmt: skip
         lag = fs_get(fc, "pwr_ramp_lag", b.where)
-        if kind == "conventional" and lag is not None and to_si(lag, "s", "pwr_ramp_lag") > 0:
+        if kind == "conventional" and lag is not None and float(lag.partition(" ")[0]) != 0:
             _fs_power_rise(b, fc, lag, p)
         elif fs_get(fc, "pwr_out_max_init", b.where) or lag:
             b.not_imported.append(f"{p}.fc.pwr_out_max_init, pwr_ramp_lag: engine power ramp")
@@ -181,6 +237,7 @@ def _fs_not_imported(
     cap = fs_get(fs, "energy_capacity", b.where)
     if cap:
         b.not_imported.append(f"{p}.fs.energy_capacity = {show_quantity(cap)}: fuel tank (range)")
+    _fuel_storage_power(b, fs, p)
     if kind != "battery-electric" and not hybrid and isinstance(em, dict):
         b.not_imported.append(f"{p}.em: motor of the hybrid (not imported)")
     if kind != "battery-electric" and not hybrid and isinstance(res, dict):
@@ -192,12 +249,10 @@ def _fs_not_imported(
     cntrl = body.get("pt_cntrl")
     if not hybrid and kind == "conventional" and isinstance(cntrl, dict) and "StartStop" in cntrl:
         rest = cntrl["StartStop"] if isinstance(cntrl["StartStop"], dict) else {}
-        on = fs_get(rest, "fc_min_time_on", b.where)
-        if on is not None and float(on.partition(" ")[0]) > 0.0:
-            b.not_imported.append(
-                f"{p}.pt_cntrl.StartStop.fc_min_time_on = {on}: the engine's minimum on-time "
-                "(tractive: off whenever the vehicle stands)"
-            )
+        for key, what in STARTSTOP_NOT_IMPORTED.items():
+            value = fs_get(rest, key, b.where)
+            if value is not None and float(value.partition(" ")[0]) > 0.0:
+                b.not_imported.append(f"{p}.pt_cntrl.StartStop.{key} = {value}: {what}")
         for key in ("temp_fc_forced_on", "temp_fc_allowed_off"):
             if fs_get(rest, key, b.where) is not None:
                 b.not_imported.append(f"{p}.pt_cntrl.StartStop.{key}: engine temperature rule")
@@ -296,6 +351,7 @@ def _fs_mass(b: Builder, data: dict[str, Any], ch: dict[str, Any]) -> None:
     total = parse_quantity(mass, "kg", "mass", b.where)
     if not total > 0.0:  # before the cargo is checked against it
         raise ParameterError("mass", f"must be > 0 kg (got {total:g} kg)", b.where)
+    _component_masses(data, b.where)
     cargo_text = fs_get(ch, "cargo_mass", b.where)
     cargo = parse_quantity(cargo_text, "kg", "cargo_mass", b.where) if cargo_text else 0.0
     if not 0 <= cargo < total:
@@ -303,6 +359,25 @@ def _fs_mass(b: Builder, data: dict[str, Any], ch: dict[str, Any]) -> None:
     b.set("empty_mass", f"{total - cargo!r} kg", f"{src} - chassis.cargo_mass")
     b.set("cargo_mass", f"{cargo!r} kg", "chassis.cargo_mass")
     _fs_wheels(b, ch, total)
+
+
+COMPONENT_MASS_KEYS = ("mass", "glider_mass", "specific_pwr", "specific_energy")
+"""The components' masses and their specific power or energy (chassis, fs, fc, em, res,
+transmission): FASTSim derives the vehicle's mass from them when it has no ``mass``; tractive
+needs the vehicle's mass, which holds them (read, with no further effect)."""
+
+
+def _component_masses(data: dict[str, Any], where: str) -> None:
+    """Marks :data:`COMPONENT_MASS_KEYS` of the chassis and of every powertrain component read
+    (each a quantity of one unit variant, else the error of :func:`fs_get`)."""
+    pt = data.get("pt_type")
+    body = next(iter(pt.values()), None) if isinstance(pt, dict) and len(pt) == 1 else None
+    tables = [data.get("chassis")]
+    if isinstance(body, dict):
+        tables += [body.get(k) for k in ("fs", "fc", "em", "res", "transmission")]
+    for table in tables:
+        for key in COMPONENT_MASS_KEYS:
+            fs_get(table, key, where)
 
 
 def _fs_wheels(b: Builder, ch: dict[str, Any], total: float) -> None:
@@ -399,4 +474,6 @@ def _import_fastsim(data: dict[str, Any], where: str) -> ImportReport:
     for key in ("cabin", "hvac"):
         if not is_none(data.get(key)):
             b.not_imported.append(f"{key}: thermal model (cabin, HVAC)")
+    for path in unread_keys(data):
+        b.not_imported.append(f"{path}: a key tractive does not read (not imported)")
     return b.report()

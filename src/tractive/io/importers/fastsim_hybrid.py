@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from tractive.io.importers.base import Builder
+from tractive.io.importers.fastsim_read import mark_read
 from tractive.io.importers.powertrain import (
     energy_capacity,
     fs_array,
@@ -211,6 +212,7 @@ def _control_not_imported(
                  and v is not None and v != "None"]  # fmt: skip
         if names:
             b.not_imported.append(f"{q}.{', '.join(names)}: {what}")
+            mark_read(rgwdb, *names)
     aux = body.get("aux_cntrl")
     if aux not in (None, "AuxOnResPriority"):
         b.not_imported.append(f"{p}.aux_cntrl = {aux}: tractive's hybrid draws Paux from the "

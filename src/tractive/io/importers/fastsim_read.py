@@ -5,6 +5,7 @@ key (``pwr_out_max_watts``, ``wheel_radius_inches``) as text with that unit for 
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
@@ -38,6 +39,67 @@ FASTSIM_UNITS = {
 
 TEXT = "FASTSim YAML text"
 """The origin named in errors about YAML given as text."""
+
+
+class SeenTable(dict[Any, Any]):
+    """A table of the YAML that records which of its keys the importer read (``get``, ``[]``,
+    :func:`fs_get`), so that a key it never read is listed, not dropped (:func:`unread_keys`)."""
+
+    def __init__(self, *args: Any) -> None:
+        super().__init__(*args)
+        self.seen: set[Any] = set()
+
+    def get(self, key: Any, default: Any = None) -> Any:
+        self.seen.add(key)
+        return super().get(key, default)
+
+    def __getitem__(self, key: Any) -> Any:
+        self.seen.add(key)
+        return super().__getitem__(key)
+
+
+def _seen_tables(value: Any) -> Any:
+    """The parsed YAML with each table a :class:`SeenTable` (lists of tables too)."""
+    if isinstance(value, dict):
+        return SeenTable({k: _seen_tables(v) for k, v in value.items()})
+    if isinstance(value, list):
+        return [_seen_tables(v) for v in value]
+    return value
+
+
+FASTSIM_RUN_STATE = frozenset(
+    {"save_interval", "state", "history", "sim_params", "soc_bal_iters", "soc_bal_iter_history"}
+)
+"""Keys of a FASTSim 3 vehicle (and of each component) that hold a simulation's state, its
+recorded history or the settings of FASTSim's own solver (a hybrid's SOC-balancing iterations;
+tractive balances a hybrid's charge itself), not the vehicle: never read, not listed."""
+
+
+def mark_read(table: Any, *keys: Any) -> None:
+    """Record ``keys`` of ``table`` (a :class:`SeenTable`) as read: the importer has used them,
+    listed them as not imported, or knows them to have no effect (its docstring says which)."""
+    if isinstance(table, SeenTable):
+        table.seen.update(keys)
+
+
+def unread_keys(table: Any, prefix: str = "") -> list[str]:
+    """The dotted paths of the keys of ``table`` (a :class:`SeenTable`) that no one read, with
+    a value (null, ``None`` or empty is no value), outside :data:`FASTSIM_RUN_STATE`. A table
+    that was not read is named whole; one of which keys were read is searched in turn; one that
+    was read but none of its keys (a part the importer lists as not imported as a whole, such
+    as ``cabin``) is not."""
+    if not isinstance(table, SeenTable):
+        return []
+    out = []
+    for key, value in table.items():
+        if key in FASTSIM_RUN_STATE or is_none(value) or value == {} or value == []:
+            continue
+        path = f"{prefix}{key}"
+        if key not in table.seen:
+            out.append(path)
+        elif isinstance(value, SeenTable) and value.seen:
+            out += unread_keys(value, path + ".")
+    return out
 
 
 def is_none(value: Any) -> bool:
@@ -126,6 +188,8 @@ def fs_get(table: Any, base: str, where: str, dimensionless: bool = False) -> st
                     "knows, e.g. inches)",
                     where,
                 )
+    if isinstance(table, SeenTable):
+        table.seen.update(k for k, _, _ in found)
     found = [f for f in found if not is_none(f[1])]
     if len(found) > 1:
         keys = ", ".join(k for k, _, _ in found)
@@ -135,6 +199,8 @@ def fs_get(table: Any, base: str, where: str, dimensionless: bool = False) -> st
     key, value, unit = found[0]
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise ParameterError(key, f"expected a number, got {value!r}", where)
+    if not math.isfinite(value):
+        raise ParameterError(key, f"must be a finite number (got {value!r})", where)
     return f"{float(value)!r} {unit}".strip()
 
 
@@ -192,4 +258,4 @@ def read_fastsim(path_or_text: str | Path) -> tuple[dict[str, Any], str]:
         raise ParameterError(
             "pt_type", "not a FASTSim 3 vehicle file (needs the keys pt_type and chassis)", where
         )
-    return data, where
+    return _seen_tables(data), where

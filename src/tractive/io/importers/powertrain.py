@@ -17,6 +17,7 @@ import numpy as np
 
 from tractive.errors import ParameterError, did_you_mean
 from tractive.io.importers.base import Builder
+from tractive.io.importers.fastsim_read import mark_read
 from tractive.physics.engine import DEFAULT_MAPS, NMAP
 from tractive.physics.motor_map import NMV
 
@@ -112,6 +113,7 @@ def fs_array(table: Any) -> Any:
     if not isinstance(table, dict):
         return table
     data, dim = table["data"], table.get("dim")
+    mark_read(table, "v")  # the array format's version
     if dim is not None and (not isinstance(dim, list) or int(np.prod(dim)) != len(data)):
         raise ValueError(f"dim {dim!r} does not count the {len(data)} numbers of data")
     return data
@@ -143,6 +145,9 @@ def interp_1d(
     except (TypeError, KeyError, ValueError, IndexError):
         return None
     strategy = interp.get("strategy") or "Linear"
+    # beyond the grid tractive holds the end values (FASTSim's Clamp); the maps it reads span
+    # every fraction the kernel asks (a power fraction in [0, 1]), so no other rule is reached
+    mark_read(interp, "extrapolate")
     if isinstance(strategy, dict) and set(strategy) == {"Step"}:
         # to_yaml()'s spelling of the step strategies (FASTSim 3.1 reads a resource's
         # LeftNearest map back as ``Step: Lower``)
@@ -255,6 +260,7 @@ def fs_engine(
         raise ParameterError(f"{p}.dfco_cntrl", f"expected a table (got {dfco!r})", b.where)
     if isinstance(dfco, dict):
         _check_dfco_keys(dfco, f"{p}.dfco_cntrl", b.where)
+        mark_read(dfco, *DFCO_KEYS)  # each known; without dfco_enabled the rest has no effect
     if isinstance(dfco, dict) and not isinstance(dfco.get("dfco_enabled", False), bool):
         got = dfco["dfco_enabled"]
         raise ParameterError(f"{p}.dfco_cntrl.dfco_enabled",
@@ -354,6 +360,7 @@ def fs_drive(b: Builder, em: dict[str, Any], p: str) -> dict[str, Any]:
     the default loss shares, listed), FASTSim's braking (the motor takes the whole braking
     force within its power, down to standstill: ``regen_share`` 1, no fade)."""
     drive: dict[str, Any] = {"regen_share": 1.0, "fade_speed": 0.0}
+    mark_read(em, "eff_interp_at_max_input")  # FASTSim derives it from eff_interp_achieved
     key = "eff_interp_achieved" if em.get("eff_interp_achieved") is not None else "eff_interp_fwd"
     found_map = interp_1d(em.get(key), f"{p}.em.{key}", b.where)
     # a step map's staircase (FASTSim's LeftNearest maps of the 2016 Leaf and the 2022 Tesla
