@@ -34,6 +34,36 @@ def _trip(vehicle, where, dt, kind):
     return T.follow_cycle(vehicle, where, dt=dt)
 
 
+def test_variations_are_checked_row_by_row_not_against_the_base():
+    """Found by an audit: each varied field was checked alone against the base vehicle, so a
+    floor varied with its rise time (a valid pairing) was refused, and a pairing that breaks a
+    cross-check in a row where neither field is at its extreme went through. Now the rows of
+    each field's extremes are built whole, and the cross-checks hold in every row."""
+    from tractive.errors import ParameterError
+
+    car = T.preset("car")
+    ok = follow_cycle_many(car, "udds", power_rise_time=[4.0, 600.0], power_rise_floor=[0.1, 0.0])
+    assert len(ok) == 2
+    with pytest.raises(ParameterError, match=r"power_rise_floor: .*\(variation 0\)"):
+        follow_cycle_many(car, "udds", power_rise_floor=[0.1, 0.2])  # no rise time at all
+    with pytest.raises(
+        ParameterError, match=r"service_deceleration in every variation \(not in variation 1\)"
+    ):
+        follow_cycle_many(car, "udds", service_deceleration=[1.0, 3.0, 4.0, 0.5],
+                          emergency_deceleration=[2.0, 2.5, 9.0, 1.0])  # fmt: skip
+    ev = T.vehicle_from_epa_testcar(
+        "tests/data/epa/22-tstcar-sample.csv", "make=Tesla,model=Model 3 Long Range AWD"
+    )
+    a, c = ev.road_load_a, ev.road_load_c
+
+    def least(x):  # the least B of a road load >= 0 at every speed, -2·sqrt(A·C)
+        return -2.0 * np.sqrt(x * c)
+
+    with pytest.raises(ParameterError, match=r"road_load_b: .*not in variation 1"):
+        follow_cycle_many(ev, "udds", road_load_a=[a, 2 * a, 4 * a],
+                          road_load_b=[0.0, 1.1 * least(2 * a), 0.95 * least(4 * a)])  # fmt: skip
+
+
 @pytest.mark.parametrize(("vehicle", "where", "dt", "kind"), CASES)
 def test_kernel_peak_is_the_max_of_the_recorded_series(vehicle, where, dt, kind):
     trip = _trip(vehicle, where, dt, kind)
@@ -109,6 +139,8 @@ def test_batch_peak_grows_with_the_load_up_to_the_power_limit():
         ({"empty_mass": np.array([])}, "at least one"),  # was numpy's ValueError
         ({"empty_mass": ["12 t", "13 t"]}, "numbers in SI units"),  # was numpy's ValueError
         ({"passengers": [10, 20.5]}, "whole numbers"),  # was run with 20.5 passengers
+        ({"max_power": [True, 250e3]}, "not true/false"),  # was run with 1 W
+        ({"max_power": np.array([True, False])}, "not true/false"),
     ],
 )
 def test_bad_variations_are_parameter_errors(variations, text):

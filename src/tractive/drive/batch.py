@@ -75,6 +75,9 @@ _SCRATCH = np.zeros(1, dtype=R.TRAJ)  # the TRAJ argument of runs without record
 def _variation_array(key: str, values: Any) -> np.ndarray:
     """The values of one varied field as a flat float array (SI numbers, as the kernel takes
     them; a string or pint Quantity is refused rather than read in a guessed unit)."""
+    flags = values.dtype == bool if isinstance(values, np.ndarray) else None
+    if flags or (flags is None and any(isinstance(v, bool | np.bool_) for v in _flat(values))):
+        raise ParameterError(key, "variation values must be numbers, not true/false")
     try:
         return np.asarray(values, dtype=float).reshape(-1)
     except (TypeError, ValueError):
@@ -83,11 +86,20 @@ def _variation_array(key: str, values: Any) -> np.ndarray:
         ) from None
 
 
+def _flat(values: Any) -> list[Any]:
+    """The items of a (nested) list or tuple, or the value itself."""
+    if isinstance(values, list | tuple):
+        return [x for v in values for x in _flat(v)]
+    return [values]
+
+
 def check_variations(vehicle: Vehicle, variations: Mapping[str, Any]) -> dict[str, np.ndarray]:
     """The varied fields of a batch of ``vehicle`` (:data:`VARIABLE_FIELDS`, SI numbers) as
-    flat float arrays of one length, each checked: finite, whole numbers of passengers, and its
-    smallest and largest value through the model (its ranges and cross-checks), so that a bad
-    value is refused before any run."""
+    flat float arrays of one length, each checked: finite numbers (not true/false), whole
+    numbers of passengers; the variations in which a field has its smallest or largest value
+    through the model, each with all its varied fields (the ranges and cross-checks); and in
+    every variation the cross-checks between varied fields (:func:`_check_pairs`), so that a
+    bad value is refused before any run."""
     unknown = set(variations) - set(VARIABLE_FIELDS)
     if unknown:
         raise ParameterError(
@@ -104,9 +116,44 @@ def check_variations(vehicle: Vehicle, variations: Mapping[str, Any]) -> dict[st
             raise ParameterError(key, "variation values must be finite")
         if key == "passengers" and np.any(arr != np.round(arr)):
             raise ParameterError(key, "variation values must be whole numbers")
-        for value in (arr.min(), arr.max()):
-            vehicle.replace(**{key: int(value) if key == "passengers" else float(value)})
+    rows = sorted({int(f(a)) for a in arrays.values() for f in (np.argmin, np.argmax)})
+    for i in rows:
+        row = {k: int(a[i]) if k == "passengers" else float(a[i]) for k, a in arrays.items()}
+        try:
+            vehicle.replace(**row)
+        except ParameterError as exc:
+            raise ParameterError(exc.field, f"{exc.message} (variation {i})") from None
+    _check_pairs(vehicle, arrays)
     return arrays
+
+
+def _check_pairs(vehicle: Vehicle, arrays: Mapping[str, np.ndarray]) -> None:
+    """The Vehicle's cross-checks between fields that can be varied, in every variation:
+    emergency >= service deceleration, and a coast-down road load A + B·v + C·v² that is not
+    negative at any speed (B >= -2·sqrt(A·C))."""
+    n = next(iter(arrays.values())).size if arrays else 0
+
+    def col(name: str) -> np.ndarray:
+        value = arrays[name] if name in arrays else getattr(vehicle, name)
+        return np.broadcast_to(np.asarray(value, dtype=float), (n,))
+
+    def first(bad: np.ndarray, field: str, what: str) -> None:
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise ParameterError(field, f"{what} in every variation (not in variation {i})")
+
+    if {"service_deceleration", "emergency_deceleration"} & set(arrays):
+        first(
+            col("emergency_deceleration") < col("service_deceleration"),
+            "emergency_deceleration",
+            "must be >= service_deceleration",
+        )
+    abc = ("road_load_a", "road_load_b", "road_load_c")
+    if set(abc) & set(arrays) and vehicle.road_load_coefficients is not None:
+        a, b, c = (col(k) for k in abc)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            bad = (b < 0.0) & ((c <= 0.0) | (a - b * b / (4.0 * c) < 0.0))
+        first(bad, "road_load_b", "a negative B must be >= -2·sqrt(A·C)")
 
 
 def _variants(
