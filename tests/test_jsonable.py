@@ -54,6 +54,20 @@ def test_array_rule_equals_the_scalar_rule_everywhere():
     assert np.isnan(odd[0]) and odd[1] == np.inf and odd[2] == -np.inf
 
 
+def test_array_rule_equals_the_scalar_rule_at_half_way_values():
+    """Found by an audit: values of everyday magnitude half-way between two 13-digit decimals
+    (a time of 521.50000000005 s from summed steps) were rounded the other way by the array
+    rule (46 of 234,026 values of a WLTC answer), whose decimal shift v·10**k is itself
+    rounded; those now go through the scalar rule."""
+    rng = np.random.default_rng(3)
+    m = rng.integers(10**12, 10**13, 30_000).astype(float) + 0.5
+    x = np.concatenate(
+        [m / 10.0 ** rng.integers(0, 16, m.size), [521.50000000005, 960.8000000001499]]
+    )
+    x = np.concatenate([x, -x, rng.uniform(0, 3000, 30_000).round(1) + 5e-11])
+    assert round_significant(x).tolist() == [jsonable(float(v)) for v in x]
+
+
 def test_web_dumps_writes_floats_and_arrays_alike():
     body = {"a": np.array([130_000 / 3600 * 3.6, np.nan]), "b": 0.1 + 0.2, "c": [np.float32(0.5)]}
     assert json.loads(dumps(body)) == {"a": [130.0, None], "b": 0.3, "c": [0.5]}

@@ -216,9 +216,10 @@ def _fallback(obj: Any) -> Any:
 def round_significant(a: np.ndarray) -> np.ndarray:
     """Float array ``a`` to ``SIGNIFICANT_DIGITS`` significant digits, as :func:`jsonable`
     writes a float: m / 10**k with the integer m of that many digits is correctly rounded, so
-    it is the double that the decimal reads as. Values whose power of ten is not exact in a
-    double (below 1e-11 or from 1e23 in magnitude; rare) go through :func:`jsonable` one by
-    one; zeros and non-finite values are kept."""
+    it is the double that the decimal reads as. Values whose shifted value lies within 1/64 of
+    a half (where the shift's own rounding could tip it), and those whose power of ten is not
+    exact in a double (below 1e-11 or from 1e23 in magnitude; rare), go through
+    :func:`jsonable` one by one; zeros and non-finite values are kept."""
     from tractive.io.jsonable import SIGNIFICANT_DIGITS
 
     out = np.array(a, dtype=float)
@@ -227,9 +228,15 @@ def round_significant(a: np.ndarray) -> np.ndarray:
     ok = np.isfinite(k) & (np.abs(k) <= 22)
     v, kk = out[ok], k[ok]
     p = 10.0 ** np.abs(kk)
-    out[ok] = np.where(kk >= 0, np.round(v * p) / p, np.round(v / p) * p)
-    rest = np.flatnonzero(np.isfinite(k) & ~ok)
-    out.flat[rest] = [jsonable(float(x)) for x in out.flat[rest]]
+    scaled = np.where(kk >= 0, v * p, v / p)  # within an ulp of the exact decimal shift
+    rounded = np.round(scaled)
+    out[ok] = np.where(kk >= 0, rounded / p, rounded * p)
+    # a shift that lands near a half may round the other way than the exact decimal does:
+    # those (about 3 %) and the rare magnitudes are written by jsonable itself
+    tie = np.zeros(out.shape, dtype=bool)
+    tie[ok] = np.abs(np.abs(scaled - rounded) - 0.5) < 1.0 / 64.0
+    rest = np.flatnonzero((np.isfinite(k) & ~ok) | tie)
+    out.flat[rest] = [jsonable(float(x)) for x in np.asarray(a, dtype=float).flat[rest]]
     return out
 
 
