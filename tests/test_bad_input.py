@@ -185,6 +185,8 @@ CLI_CASES = [
     case("queue", "--monte-carlo", "1000000000000", field="monte_carlo"),
     case("queue", "--plot", "{tmp}", field="plot"),
     case("arrivals", "--flow", "0", field="arrival_rate"),
+    # a flow whose headway variance 1/λ² overflows: a numpy warning and a null variance before
+    case("arrivals", "--flow", "1e-300", field="arrival_rate: must be >= 1e-06 veh/h"),
     case("arrivals", "--flow", "-360", field="arrival_rate"),
     case("arrivals", "--flow", "1 m", field="arrival_rate"),
     case("arrivals", "--durations", "-10", field="durations[0]: must be finite and >= 0 s"),

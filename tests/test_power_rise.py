@@ -63,6 +63,19 @@ def test_a_slower_rise_is_slower_and_an_instant_one_is_the_vehicle_without_it() 
     np.testing.assert_array_equal(fast.trajectory["v"], plain.trajectory["v"])
 
 
+def test_a_rise_time_below_a_nanosecond_is_no_limit_without_a_warning() -> None:
+    """Found by an audit: τ = 5e-324 s overflowed 1/τ ("overflow encountered in divide" on the
+    command line; the numbers were right). τ is held at 1 ns when packed: still no limit."""
+    import warnings
+
+    plain = acceleration_run(ramped(power_rise_time=None, power_rise_floor=0.0), 25.0).trip
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        tiny = acceleration_run(ramped(5e-324, 0.0), 25.0).trip
+        assert pack_vehicle(ramped(5e-324, 0.0)).params["p_rise"][0] == 1.0 / 1e-9
+    np.testing.assert_array_equal(tiny.trajectory["v"], plain.trajectory["v"])
+
+
 def test_braking_is_not_limited_and_the_ledger_closes() -> None:
     """The limit holds traction only: a regenerating vehicle braking from 20 m/s to rest
     (its power before the braking 0, so the limit's cap is tiny) regenerates as without it;

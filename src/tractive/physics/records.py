@@ -285,7 +285,7 @@ def _columns(fields: Mapping[str, Any]) -> dict[str, Any]:
     fm = fields.get("max_tractive_force")
     fmax = motor_force_limit_of(None if fm is None else np.asarray(fm, dtype=object))
     scale = 0.5 + 0.5 * col("aggressiveness")
-    tau = _floats(fields.get("power_rise_time"))  # NaN where None: no limit (p_rise 0)
+    tau = np.maximum(_floats(fields.get("power_rise_time")), 1e-9)  # NaN: None; 1 ns: no limit
     res = _resistance_columns(fields, col, mtot)
     return {
         "mtot": mtot,

@@ -205,6 +205,11 @@ def los_report(
     return result
 
 
+MIN_FLOW_VEH_PER_H = 1e-6
+"""veh/h: the least flow of the arrivals report, one vehicle in 114 years (far below any
+counted flow; near 1e-150 veh/h the headway variance 1/λ² is no longer a finite double)."""
+
+
 def arrivals_report(arrival_rate: float, durations: list[float], max_count: int) -> dict[str, Any]:
     """Exponential headways and Poisson arrivals P(n) in each counting interval, n = 0 ..
     ``max_count`` (seed §2.6); 1/s, s. ``pmf`` has one record per (n, duration).
@@ -214,8 +219,11 @@ def arrivals_report(arrival_rate: float, durations: list[float], max_count: int)
     from tractive.traffic.arrivals import arrivals_mean, headway_mean, headway_variance, poisson_pmf
 
     lam = arrival_rate
-    if not lam > 0:
-        raise ParameterError("arrival_rate", f"must be > 0 veh/h (got {lam * 3600:g} veh/h)")
+    if not lam * 3600 >= MIN_FLOW_VEH_PER_H:
+        raise ParameterError(
+            "arrival_rate",
+            f"must be >= {MIN_FLOW_VEH_PER_H:g} veh/h (got {lam * 3600:g} veh/h)",
+        )
     ts = np.asarray(durations, dtype=float)
     if ts.ndim != 1 or ts.size == 0:
         raise ParameterError("durations", "give at least one counting interval in s")
