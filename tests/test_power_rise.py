@@ -76,6 +76,21 @@ def test_a_rise_time_below_a_nanosecond_is_no_limit_without_a_warning() -> None:
     np.testing.assert_array_equal(tiny.trajectory["v"], plain.trajectory["v"])
 
 
+def test_a_run_held_below_its_speed_by_a_slow_rise_says_so() -> None:
+    """Found by an audit: a run the power rise limit keeps below the speed within the 600 s of
+    an acceleration run said only "does not reach". Closed form: from 0 without resistances at
+    p = Pmax·t/τ, ½·M·v² = ηT·Pmax·t²/(2τ), so at 600 s with τ = 600 s and 10 t: 73.5 m/s."""
+    from tractive.errors import InfeasibleError
+
+    slow = ramped(600.0, 0.0, empty_mass="10000 kg", line_speed="500 km/h")
+    v600 = np.sqrt(ETA * P_MAX * 600.0 / 10000.0)
+    assert v600 == pytest.approx(73.48, abs=0.01)
+    with pytest.raises(
+        InfeasibleError, match=r"within 600 s \(it reaches 26[45]\.\d km/h.*power rise"
+    ):
+        acceleration_run(slow, 100.0)
+
+
 def test_braking_is_not_limited_and_the_ledger_closes() -> None:
     """The limit holds traction only: a regenerating vehicle braking from 20 m/s to rest
     (its power before the braking 0, so the limit's cap is tiny) regenerates as without it;

@@ -152,8 +152,17 @@ def acceleration_run(
     trip = follow_cycle(veh, cyc, dt)
     r = trip.trajectory
     t, v, s = r["t"], r["v"], r["s"]
-    if v.max() < to_speed:  # pragma: no cover - excluded by the equilibrium check above
-        raise InfeasibleError(f"to_speed: {veh.name} does not reach {to_speed * 3.6:.1f} km/h")
+    if v.max() < to_speed:  # near the equilibrium speed, or under a slow power rise limit
+        rise = (
+            f"; its power rise limit ({veh.power_rise_time:g} s to the full power) holds it"
+            if veh.power_rise_time is not None
+            else ""
+        )
+        raise InfeasibleError(
+            f"to_speed: {veh.name} does not reach {to_speed * 3.6:.1f} km/h within "
+            f"{MAX_RUN_TIME:g} s (it reaches {v.max() * 3.6:.1f} km/h; its maximum speed there "
+            f"is {v_eq * 3.6:.1f} km/h){rise}"
+        )
     time, distance = _crossing(t, v, s, to_speed)
     t_roll = _time_at_position(t, v, s, rollout) if rollout > 0.0 else 0.0
     if rollout >= distance:
