@@ -210,6 +210,14 @@ def test_the_microsimulation_refuses_the_limit() -> None:
         microsim.run(dataclasses.replace(sc, classes=(cls, *sc.classes[1:]), duration=10.0))
 
 
+def test_a_value_just_beyond_its_bound_shows_the_digits_that_put_it_there() -> None:
+    """Found by an audit: 600.0000001 s was refused as "(got 600 s)"."""
+    with pytest.raises(ParameterError, match=r"must be <= 600 s \(got 600.0000001 s\)"):
+        ramped(600.0000001)
+    with pytest.raises(ParameterError, match=r"must be <= 600 s \(got 700 s\)"):
+        ramped(700.0)
+
+
 def test_floor_without_rise_time_is_refused() -> None:
     with pytest.raises(ParameterError, match="power_rise_floor"):
         ramped(power_rise_time=None, power_rise_floor=0.1)

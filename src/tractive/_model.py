@@ -118,7 +118,9 @@ def _range_message(bound: tuple[str, Any], got: float, unit: str, shown: str) ->
     val = convert(float(got), unit, shown) if shown != unit else float(got)
     text = _unit_text(shown)
     sep = " " if text else ""
-    return f"must be {bound[0]} {lim:.6g}{sep}{text} (got {val:.6g}{sep}{text})"
+    # a value just beyond the bound shows the digits that put it there (600.0000001 s)
+    digits = 6 if f"{val:.6g}" != f"{lim:.6g}" or val == lim else 15
+    return f"must be {bound[0]} {lim:.6g}{sep}{text} (got {val:.{digits}g}{sep}{text})"
 
 
 def describe(
