@@ -800,6 +800,21 @@ def test_epa_cell_out_of_range_names_its_column_and_row(tmp_path, column, value,
     assert str(path) in str(exc.value)
 
 
+def test_epa_column_it_reads_given_twice_is_refused(tmp_path):
+    """Found by an audit: pandas renames a repeated header "X.1", so the first copy was read
+    without a word; a repeated column tractive does not read stays harmless."""
+    text = TSTCAR.read_text(encoding="latin-1").splitlines()
+    for name, ok in (("Target Coef A (lbf)", False), ("Vehicle Type", True)):
+        path = tmp_path / "twice.csv"
+        lines = [f"{text[0]},{name}"] + [f"{line},1" for line in text[1:]]
+        path.write_text("\n".join(lines) + "\n", encoding="latin-1")
+        if ok:
+            assert quiet(import_epa_testcar, path, 22).vehicle.total_mass > 0
+        else:
+            with pytest.raises(ParameterError, match=r"Target Coef A \(lbf\): column given twice"):
+                import_epa_testcar(path, 22)
+
+
 def test_epa_compact_validation_table():
     v = quiet(vehicle_from_epa_testcar, COMPACT, "make=Tesla,model=Model 3 Long Range AWD")
     full = quiet(vehicle_from_epa_testcar, TSTCAR, "make=Tesla,model=Model 3 Long Range AWD")
