@@ -114,9 +114,9 @@ def _read_table(path: str | Path) -> tuple[Any, str, str]:
     except (pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
         raise ParameterError("file", f"not a CSV table: {exc}", where) from None
     header = next(csv.reader(io.StringIO(text)), [])  # pandas renames a repeat "X.1"
-    names = [h.strip().lstrip("\ufeff") for h in header]
+    heads = [h.strip().lstrip("\ufeff") for h in header]
     read = {c for cols in COLUMNS.values() for c in cols if c}
-    twice = sorted({h for h in names if names.count(h) > 1 and h in read})
+    twice = sorted({h for h in heads if heads.count(h) > 1 and h in read})
     if twice:
         raise ParameterError(twice[0], "column given twice (which one holds the data?)", where)
     table.columns = [str(c).strip() for c in table.columns]
