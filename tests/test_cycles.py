@@ -187,3 +187,17 @@ def test_a_trace_followed_exactly_reports_no_deficit_or_shortfall():
     assert row["max_speed_deficit_kmh"] == 0.0 and row["distance_short_m"] == 0.0
     missed = tv.follow_cycle("urban-bus", "us06", dt=1.0).summary()
     assert missed["max_speed_deficit_kmh"] > 30 and missed["distance_short_m"] > 700
+
+
+def test_a_cycle_too_long_for_its_records_is_refused_naming_dt():
+    """Found by an audit: a 1e30 s trace gave numpy's "Maximum allowed dimension exceeded"
+    (ValueError) and 1e12 s a MemoryError of 160 TiB, not a typed error; every shipped cycle at
+    the smallest dt (0.1 ms) stays within the limit."""
+    from tractive.drive.trip import MAX_CYCLE_STEPS
+
+    for end in (1e30, 1e12):
+        long = DriveCycle(np.array([0.0, end]), np.zeros(2), np.zeros(2), name="long")
+        with pytest.raises(ParameterError, match=r"dt: cycle 'long' of .* steps; at most 2e\+07"):
+            tv.follow_cycle("car", long, 1.0)
+    for name in ("udds", "hwfet", "us06", "wltc"):
+        assert load_cycle(name).duration / 1e-4 + 3 <= MAX_CYCLE_STEPS

@@ -81,10 +81,11 @@ class DriveCycle:
             raise ParameterError("speed_mps", "speeds must be finite and >= 0 m/s", w)
         if np.any(self.speed > MAX_TRACE_SPEED):  # a unit slip (km/h in the m/s column)
             i = int(np.argmax(self.speed > MAX_TRACE_SPEED))
+            slip = ": km/h in the m/s column?" if self.speed[i] <= MAX_TRACE_SPEED * 3.6 else ""
             raise ParameterError(
                 f"speed_mps[{i}]",
                 f"must be <= {MAX_TRACE_SPEED:g} m/s = {MAX_TRACE_SPEED * 3.6:g} km/h (got "
-                f"{self.speed[i]:g} m/s: km/h in the m/s column?)",
+                f"{self.speed[i]:g} m/s{slip})",
                 w,
             )
         check_grade(self.grade, "grade", w)

@@ -192,6 +192,11 @@ def simulate(
     return trip
 
 
+MAX_CYCLE_STEPS = 20_000_000
+"""The most time steps of one :func:`follow_cycle` run: its records take 176 bytes a step, 3.5
+GB (every shipped cycle at the smallest dt, 0.1 ms: WLTC 1.8e7 steps; or 231 days at 1 s)."""
+
+
 @quantities("dt", "head_wind")
 def follow_cycle(
     vehicle: Vehicle | str,
@@ -219,6 +224,13 @@ def follow_cycle(
     samples = R.pack_cycle(cyc)
     run, led, acc = _zeroed_runs()
     n = math.ceil(_cycle_end(cyc, samples) / dt) + 2
+    if n > MAX_CYCLE_STEPS:  # its records would not fit (numpy's MemoryError or ValueError)
+        raise ParameterError(
+            "dt",
+            f"cycle {cyc.name!r} of {cyc.duration:g} s at dt = {dt:g} s takes {n:.4g} steps; "
+            f"at most {MAX_CYCLE_STEPS:.0e} (their records take {R.TRAJ.itemsize} bytes each): "
+            "a longer dt or a shorter cycle",
+        )
     traj = np.empty(n + 1, dtype=R.TRAJ)  # row 0: the initial record, then the kernel's rows
     kernel = CK.TRIP_ENTRIES[CK.kernel_kind(vr.params)]  # the loop of its kind (a hybrid's own)
     k = kernel(vr.params, vr.stages, vr.curve, vr.motors, R.pack_driver(opts), samples, dt, run,
