@@ -109,7 +109,7 @@ BAD = [
     ("/queue", {"flow": "-600 veh/h"}, "flow", "veh/h"),
     ("/queue", {"target_probability": 2}, "target_probability", "(0, 1)"),
     ("/queue", {"red_time": "abc"}, "red_time", "cannot read"),
-    ("/arrivals", {"arrival_rate": 0}, "arrival_rate", "> 0 veh/h"),
+    ("/arrivals", {"arrival_rate": 0}, "arrival_rate", ">= 1e-06 veh/h"),
     ("/arrivals", {"durations": "10 s,-5 s"}, "durations[1]", ">= 0 s (got -5 s)"),
     ("/arrivals", {"durations": [10, "10 s"]}, "durations", "each interval once"),
     ("/arrivals", {"arrival_rate": "1/s", "durations": [1, 1e7]}, "durations[1]", "<= 1e+06"),

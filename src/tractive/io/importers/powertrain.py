@@ -260,7 +260,6 @@ def fs_engine(
         raise ParameterError(f"{p}.dfco_cntrl", f"expected a table (got {dfco!r})", b.where)
     if isinstance(dfco, dict):
         _check_dfco_keys(dfco, f"{p}.dfco_cntrl", b.where)
-        mark_read(dfco, *DFCO_KEYS)  # each known; without dfco_enabled the rest has no effect
     if isinstance(dfco, dict) and not isinstance(dfco.get("dfco_enabled", False), bool):
         got = dfco["dfco_enabled"]
         raise ParameterError(f"{p}.dfco_cntrl.dfco_enabled",
@@ -298,12 +297,14 @@ Fusion's and the 2026 Pacifica's); the stopped-speed threshold is not used by tr
 
 def _check_dfco_keys(dfco: dict[Any, Any], field: str, where: str) -> None:
     """A key of ``dfco_cntrl`` FASTSim does not have (a misspelt speed would leave its default
-    in force without a word) is an error naming it."""
+    in force without a word) is an error naming it; the others are marked read (without
+    ``dfco_enabled`` they have no effect)."""
     for key in dfco:
         if key not in DFCO_KEYS:
             raise ParameterError(f"{field}.{key}",
                                  f"unknown key; {did_you_mean(str(key), DFCO_KEYS)}",
                                  where)  # fmt: skip
+    mark_read(dfco, *DFCO_KEYS)
 
 
 def fit_motor_losses(x: Any, eff: Any) -> tuple[float, float, float]:
