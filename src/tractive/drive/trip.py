@@ -211,7 +211,8 @@ def follow_cycle(
     Computes the same forces and energies as :func:`simulate`; steps in which the vehicle cannot
     follow the trace (traction or brake limit) are flagged in the ``feasible`` column and counted
     in ``summary()["trace_missed_samples"]``. The trace is interpolated linearly between samples.
-    ``head_wind`` (m/s, negative for a tail wind) adds to the air speed of the drag.
+    ``head_wind`` (m/s, negative for a tail wind) adds to the air speed of the drag. A run of
+    more than :data:`MAX_CYCLE_STEPS` steps (duration / dt) is refused, naming ``dt``.
     """
     veh = load_vehicle(vehicle)
     cyc = load_cycle(cycle)
