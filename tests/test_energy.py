@@ -94,7 +94,8 @@ def test_well_to_wheel_uses_the_transmission_efficiency_the_physics_used():
 def test_batches_and_trips_share_efficiencies_and_ledger_columns():
     """Reference: the single trip's summary for the same vehicles (urban bus with its 6 kW of
     auxiliaries, car): the batch row carries the same ledger columns and the same
-    efficiencies, ηWTW = ηWTT·ηSV·ηM·WT/WM."""
+    efficiencies, seed §2.4.4 ηWTW = WT/Wprim with the regenerated energy counted as drawn
+    again (WT/(WV + Wrec)·WV/Wprim: auxiliaries in, not the chain's ηWTT·ηSV·ηM·WT/WM)."""
     import tractive as T
 
     rows = T.simulate_many(["urban-bus", "car"], "demo-urban", 0.1)
@@ -102,8 +103,12 @@ def test_batches_and_trips_share_efficiencies_and_ledger_columns():
         trip = T.simulate(name, "demo-urban", 0.1)
         s = trip.summary()
         lg, c = trip.ledger, trip.chain
-        wtw = c.well_to_tank * c.vehicle_storage * c.motor * lg.traction_energy / lg.motor_energy
+        wv, wprim = trip.tank_energy, trip.primary_energy
+        wtw = lg.traction_energy / (wv + lg.regenerated_energy) * wv / wprim
         assert s["well_to_wheel"] == pytest.approx(wtw, rel=1e-12)
+        assert wprim == pytest.approx(wv / c.well_to_tank, rel=1e-12)
+        chain = c.well_to_tank * c.vehicle_storage * c.motor * lg.traction_energy / lg.motor_energy
+        assert s["well_to_wheel"] < chain  # the auxiliaries' energy is part of WV
         for key in [*lg.columns(), "transmission_efficiency", "tank_to_wheel", "well_to_wheel"]:
             assert key in rows.columns
             if "residual" in key:  # rounding of two runs (steady cruise taken at once)

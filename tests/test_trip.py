@@ -678,9 +678,16 @@ def test_efficiencies_of_a_powertrain_model_are_the_runs(name):
     row = T.follow_cycle_many([name], "udds").iloc[0]
     assert row["tank_to_wheel"] == pytest.approx(s["tank_to_wheel"], rel=1e-9)
     assert row["well_to_wheel"] == pytest.approx(s["well_to_wheel"], rel=1e-9)
+    # a constant-chain car: the same rule; without auxiliaries it is its chain's ηSV·ηM·ηT
     generic = T.follow_cycle("car", "udds")
-    assert generic.summary()["tank_to_wheel"] == pytest.approx(
-        generic.chain.tank_to_wheel(generic.transmission_efficiency)
+    g = generic.summary()
+    lg = generic.ledger
+    assert g["tank_to_wheel"] == pytest.approx(
+        lg.traction_energy / (generic.tank_energy + lg.regenerated_energy), rel=1e-12
+    )
+    bare = T.follow_cycle(T.preset("car").replace(auxiliary_power=0.0), "udds")
+    assert bare.summary()["tank_to_wheel"] == pytest.approx(
+        bare.chain.tank_to_wheel(bare.transmission_efficiency), rel=1e-12
     )
 
 

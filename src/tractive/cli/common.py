@@ -321,7 +321,7 @@ ROW_LABELS: dict[str, tuple[str, str]] = {
     "label_fuel_l_per_100km": ("label fuel per 100 km", "L/100 km"),
     "label_energy_wall_kwh_per_100km": ("label energy from the wall per 100 km", "kWh/100 km"),
     "energy_chain": ("energy chain", ""),
-    "well_to_wheel": ("well-to-wheel efficiency", ""),
+    "well_to_wheel": ("well-to-wheel efficiency WT/(WV+Wrec)·WV/Wprim", ""),
     "max_stop_error_m": ("largest stop position error", "m"),
     "trace_missed_samples": ("samples it could not follow", ""),
     # tractive capacity spacing, greenshields, bike, rail

@@ -332,14 +332,6 @@ def _maxima(runs: np.ndarray, electric: np.ndarray) -> dict[str, np.ndarray]:
     }
 
 
-def _efficiencies(model: Any, lg: Any, tank: Any, prim: Any, ttw: Any, wtt: Any) -> tuple[Any, Any]:
-    """(tank-to-wheel, well-to-wheel) of each run (:meth:`Trip.chain_efficiencies`): the
-    chain's ``ttw`` (ηSV·ηM·ηT) and ``wtt``·``ttw``, or with a powertrain model (``model``) the
-    run's (:func:`~tractive.drive.result.run_efficiencies`; ``lg`` the runs' ledger)."""
-    ttw_run, wtw_run = run_efficiencies(lg.traction_energy, lg.regenerated_energy, tank, prim)
-    return np.where(model, ttw_run, ttw), np.where(model, wtw_run, wtt * ttw)
-
-
 def batch_table(
     vehicles: np.ndarray,
     runs: np.ndarray,
@@ -358,7 +350,6 @@ def batch_table(
     if len(chains) == 1:
         tank = chains[0].tank_energy(lg.motor_energy, lg.auxiliary_energy, lg.regenerated_energy)
         wtt = np.full(n, chains[0].well_to_tank)
-        ttw = np.full(n, chains[0].tank_to_wheel(1.0))
     else:
         tank = np.array(
             [
@@ -369,7 +360,6 @@ def batch_table(
             ]
         )
         wtt = np.array([c.well_to_tank for c in chains])
-        ttw = np.array([c.tank_to_wheel(1.0) for c in chains])
     tank = np.where(electric, lg.battery_energy, tank)
     engine = vehicles["fc_on"] == 1
     tank = np.where(engine, lg.fuel_energy, tank)
@@ -377,7 +367,8 @@ def batch_table(
     pax = np.broadcast_to(np.asarray(passengers, dtype=float), (n,))
     with np.errstate(divide="ignore", invalid="ignore"):
         prim = np.where(electric & ~engine, lg.wall_energy, tank) / wtt
-        ttw_run, wtw_run = _efficiencies(electric | engine, lg, tank, prim, ttw * eta_t, wtt)
+        # seed §2.4.4 for every run (Trip.chain_efficiencies): WT/WV and WT/Wprim
+        ttw_run, wtw_run = run_efficiencies(lg.traction_energy, lg.regenerated_energy, tank, prim)
         df = pd.DataFrame(
             {
                 "status": pd.Categorical.from_codes(

@@ -58,10 +58,11 @@ STATUSES = (
 
 
 def run_efficiencies(wt: Any, wrec: Any, tank: Any, prim: Any) -> tuple[Any, Any]:
-    """(tank-to-wheel, well-to-wheel) of a run with an engine or battery model (numbers or
-    arrays of runs, J): WT / (tank + Wrec), the regenerated energy counted as drawn again, and
-    that times tank/primary; NaN where the store or the primary energy is not > 0. The one rule
-    of :meth:`Trip.chain_efficiencies` and the batch tables."""
+    """(tank-to-wheel, well-to-wheel) of a run (numbers or arrays of runs, J), seed §2.4.4:
+    ηTTW = WT/WV and ηWTW = WT/Wprim = ηWTT·ηTTW, with WV = ``tank`` + Wrec (the regenerated
+    energy counted as drawn again: the net tank energy has it credited, and WT/net exceeded 1
+    for a battery car); NaN where the store or the primary energy is not > 0. The one rule of
+    :meth:`Trip.chain_efficiencies` and the batch tables."""
     tank, prim = np.asarray(tank, dtype=float), np.asarray(prim, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore"):
         ok = (tank > 0) & (prim > 0)
@@ -305,8 +306,9 @@ class Trip:
     @property
     def transmission_efficiency(self) -> float:
         """Effective ηT of the trip, WT/WM: the efficiency the physics used (the vehicle's
-        stages weighted by the motoring energy); NaN when there was no traction. Used for
-        ``tank_to_wheel`` ηSV·ηM·ηT and ``well_to_wheel`` ηWTT·ηSV·ηM·ηT (seed §2.4.4)."""
+        stages weighted by the motoring energy); NaN when there was no traction. The chain's
+        ηSV·ηM·ηT and ηWTT·ηSV·ηM·ηT at it are the run's ``tank_to_wheel`` and
+        ``well_to_wheel`` without auxiliaries (:meth:`chain_efficiencies`)."""
         return float(self.ledger.transmission_efficiency)
 
     def summary(self) -> dict[str, Any]:
@@ -373,18 +375,13 @@ class Trip:
         return out
 
     def chain_efficiencies(self) -> tuple[float, float]:
-        """(tank-to-wheel, well-to-wheel) efficiency (seed §2.4.4): the chain's
-        ηSV·ηM·ηT and ηWTT·ηSV·ηM·ηT (ηT of the run), or, for a vehicle with an engine or
-        battery model (whose losses the run computes, not the chain), the run's own: the
-        traction work at the wheel WT over the tank energy and over the primary energy (all
-        in: auxiliaries and idling), the regenerated energy counted as drawn again (WT over
-        tank + Wrec: the net tank energy has it credited, and WT/net exceeded 1 for a battery
-        car), the well-to-wheel as that times tank/primary; NaN when the store gave nothing.
-        The chain's constants beside an engine map's result read as the run's (0.23 printed
-        where the map ran at 0.29)."""
-        eta = self.transmission_efficiency
-        if not (self.engine or self.electric):
-            return self.chain.tank_to_wheel(eta), self.chain.well_to_wheel(eta)
+        """(tank-to-wheel, well-to-wheel) efficiency of the run, seed §2.4.4: the traction work
+        at the wheel WT over the energy fed into the vehicle WV and over the primary energy
+        (all in: auxiliaries and idling; :func:`run_efficiencies`), for every vehicle. Without
+        auxiliaries a constant-chain vehicle's figures are its chain's ηSV·ηM·ηT and
+        ηWTT·ηSV·ηM·ηT (ηT of the run); before, the chain's product was printed with the
+        auxiliaries left out (the car on UDDS: 0.196 beside WT/Wprim = 0.175, found by a
+        review). NaN when the store gave nothing."""
         lg = self.ledger
         ttw, wtw = run_efficiencies(
             lg.traction_energy, lg.regenerated_energy, self.tank_energy, self.primary_energy
