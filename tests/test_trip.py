@@ -704,6 +704,18 @@ def test_a_step_coarser_than_the_cycle_samples_warns():
         T.follow_cycle("car", "udds", dt=1.0)
 
 
+def test_no_epa_label_for_a_step_coarser_than_the_cycle():
+    """Found by a review: at dt = 10 s (the warning above: its energies are not the cycle's)
+    the run still printed a label (32.52 mpg against 31.22 at 1 s)."""
+    from tractive.drive.report import trip_report
+
+    with pytest.warns(RoundedInputWarning):
+        coarse = T.follow_cycle("petrol-car", "udds", dt=10.0)
+    assert coarse.status == "ok" and "epa_label" not in trip_report(coarse)
+    for dt in (1.0, 0.5):
+        assert "epa_label" in trip_report(T.follow_cycle("petrol-car", "udds", dt=dt))
+
+
 def test_the_summary_records_the_head_wind():
     """``cycle --json`` did not say which head wind it ran with."""
     assert T.follow_cycle("car", "udds", head_wind=-5.0).summary()["head_wind_kmh"] == -18.0

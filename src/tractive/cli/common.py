@@ -323,7 +323,7 @@ ROW_LABELS: dict[str, tuple[str, str]] = {
     "energy_chain": ("energy chain", ""),
     "well_to_wheel": ("well-to-wheel efficiency WT/(WV+Wrec)·WV/Wprim", ""),
     "max_stop_error_m": ("largest stop position error", "m"),
-    "trace_missed_samples": ("samples it could not follow", ""),
+    "trace_missed_samples": ("time steps it could not follow the trace", ""),
     # tractive capacity spacing, greenshields, bike, rail
     "capacity_veh_per_h": ("capacity Q", "veh/h"),
     "jam_density_bikes_per_km": ("jam density ρJ", "bikes/km"),

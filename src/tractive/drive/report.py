@@ -64,7 +64,9 @@ def label_applies(trip: Trip) -> bool:
     itself (its samples, level), followed (status ok) in still air. The equations are fits to
     the test's own conditions; before, a label was chosen by the cycle's name (a user's graded
     trace saved as ``hwfet.csv`` got a highway label, a run against a 100 km/h head wind or one
-    that missed the trace got one too; found by an audit)."""
+    that missed the trace got one too; found by an audit), at a step no coarser than its
+    samples (1 s: at dt = 10 s the run warned that its energies are not the cycle's, yet
+    printed a label, found by a review)."""
     from tractive.drive.cycles import cycle_preset
     from tractive.drive.labels import CYCLE_KIND
 
@@ -75,7 +77,8 @@ def label_applies(trip: Trip) -> bool:
         return False
     ref = cycle_preset(cyc.name.lower())
     same = np.array_equal(cyc.time, ref.time) and np.array_equal(cyc.speed, ref.speed)
-    return bool(same and not np.any(cyc.grade))
+    fine = trip.dt <= float(np.min(np.diff(ref.time))) * (1.0 + 1e-12)
+    return bool(same and fine and not np.any(cyc.grade))
 
 
 def loss_report(source: float, terms: list[tuple[str, float]]) -> dict[str, Any]:
@@ -99,8 +102,8 @@ def status_line(summary: dict[str, Any]) -> str:
         return ""
     if status == "trace-missed":
         return (
-            f"missed {summary.get('trace_missed_samples', '?')} samples, largest speed deficit "
-            f"{_num(summary.get('max_speed_deficit_kmh'))} km/h, "
+            f"missed the trace in {summary.get('trace_missed_samples', '?')} time steps, largest "
+            f"speed deficit {_num(summary.get('max_speed_deficit_kmh'))} km/h, "
             f"{_num(summary.get('distance_short_m'))} m short"
         )
     if status == "battery empty":

@@ -12,7 +12,7 @@ import { ENERGIES, SUMMARY, energyTraces, summaryTable } from "./trip.js";
 const OPTIONS = ["dt", "head_wind"];
 const COLUMNS = ["time_s", "speed_kmh", "target_speed_mps", "feasible", "phase", ...ENERGIES.map((e) => e[0])];
 const TRACE_ROWS = [
-  ["trace_missed_samples", "samples it cannot follow", "–"],
+  ["trace_missed_samples", "time steps it cannot follow the trace", "–"],
   ["max_speed_deficit_kmh", "largest speed deficit", "km/h"],
   ["distance_short_m", "distance short of the cycle", "m"],
 ];
@@ -115,7 +115,7 @@ export class CycleTab extends Tab {
       { x: c.time_s, y: c.speed_kmh, name: "vehicle speed v", type: "scatter", mode: "lines", line: { color: "#111", width: 1.4 } },
       { x: missed.map((i) => c.time_s[i]), y: missed.map((i) => c.speed_kmh[i]), name: `cannot follow (${missed.length} samples)`, type: "scatter", mode: "markers", marker: { symbol: "x", color: "#d62728", size: 7 } },
     ], {
-      title: { text: `${s.vehicle} on ${s.route}: ${s.trace_missed_samples} samples missed (status ${s.status})` },
+      title: { text: `${s.vehicle} on ${s.route}: ${s.trace_missed_samples} time steps missed (status ${s.status})` },
       xaxis: axis("time t [s]"), yaxis: axis("speed v [km/h]", { rangemode: "tozero" }), shapes: bands, annotations: labels, height: 440,
     });
     await plot(this.plots.energy, energyTraces(c, "solid", ""), {
