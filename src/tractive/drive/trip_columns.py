@@ -114,8 +114,17 @@ def _resistance(t: Any) -> np.ndarray:
     return r["froll"] + r["fair"]  # type: ignore[no-any-return]
 
 
+def _speed_limit(t: Any) -> np.ndarray:
+    """A route's speed limit; NaN on a drive cycle, which has none: its trace prescribes the
+    speed, and the vehicle's line speed does not cap it (a review found a bus's 70 km/h as the
+    limit column beside its 123 km/h on WLTC)."""
+    vlim = t.trajectory["vlim"]
+    return vlim if t.kind == "route" else np.full(vlim.shape, np.nan)
+
+
 _COLUMN: dict[str, Callable[[Any], np.ndarray]] = {
     **{name: _field(key) for name, key in _FIELD.items()},
+    "speed_limit_mps": _speed_limit,
     "speed_kmh": lambda t: t.trajectory["v"] * 3.6,
     "phase": lambda t: np.asarray(PHASES)[t.trajectory["phase"].astype(int)],
     "resistance_n": _resistance,
