@@ -83,11 +83,13 @@ def plot_profile(trip: Trip, path: str | None = None) -> Any:
     present = [p for p in PHASE_COLORS if p in set(phase[1:])]
     handles += [Patch(color=PHASE_COLORS[p], alpha=0.5) for p in present]
     labels += present
-    ax1.legend(handles, labels, loc="upper right", fontsize=8, ncol=2)
+    ax1.legend(handles, labels, loc="upper right", fontsize=8, ncol=4)  # two rows in the headroom
     top = float(np.nanmax(df["speed_kmh"].to_numpy())) if len(df) else 0.0
     if trip.kind == "route":
         limits = df["speed_limit_mps"].to_numpy() * 3.6
         top = max(top, float(np.nanmax(np.where(np.isfinite(limits), limits, np.nan))))
+    elif len(df):  # the trace above what was reached: its peak under the legend otherwise
+        top = max(top, float(np.nanmax(df["target_speed_mps"].to_numpy())) * 3.6)
     ax1.set_ylim(  # headroom for the legend above the curves; at least 5 km/h of span
         min(0.0, float(df["speed_kmh"].min())) - 1, max(top, MIN_SPEED_SPAN_KMH) * 1.35
     )
