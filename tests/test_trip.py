@@ -704,6 +704,26 @@ def test_a_step_coarser_than_the_cycle_samples_warns():
         T.follow_cycle("car", "udds", dt=1.0)
 
 
+def test_a_coarse_route_step_warns_with_its_measured_cost():
+    """Found by a review: the demo at dt 5 s ran 16 % longer than at a fine step, status ok,
+    without a word. The figures the warning quotes are measured here (demo route, electric
+    bus, against dt = 0.01 s)."""
+    import warnings
+
+    from tractive.drive.options import COARSE_ROUTE_STEP
+
+    fine = T.simulate("electric-bus", "demo-urban", 0.01).summary()
+    with pytest.warns(RoundedInputWarning, match=r"dt: 5 s is coarse .*use dt <= 0.5 s"):
+        coarse = T.simulate("electric-bus", "demo-urban", 5.0).summary()
+    assert coarse["running_time_s"] / fine["running_time_s"] - 1 == pytest.approx(0.16, abs=0.01)
+    with pytest.warns(RoundedInputWarning, match="coarse"):
+        one = T.simulate_many("electric-bus", "demo-urban", 1.0, passengers=[10, 20]).iloc[0]
+    assert one["running_time_s"] / fine["running_time_s"] - 1 == pytest.approx(0.04, abs=0.01)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        T.simulate("electric-bus", "demo-urban", COARSE_ROUTE_STEP)
+
+
 def test_no_epa_label_for_a_step_coarser_than_the_cycle():
     """Found by a review: at dt = 10 s (the warning above: its energies are not the cycle's)
     the run still printed a label (32.52 mpg against 31.22 at 1 s)."""

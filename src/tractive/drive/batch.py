@@ -18,7 +18,7 @@ from tractive._progress import terminal_bar
 from tractive.drive import cycle_kernel as CK
 from tractive.drive import route_kernel as RK
 from tractive.drive.cycles import DriveCycle, load_cycle, warn_coarse_step
-from tractive.drive.options import DriverOptions, check_dt
+from tractive.drive.options import DriverOptions, check_dt, warn_coarse_route_step
 from tractive.drive.result import (
     DEFICIT_TOL,
     STATUSES,
@@ -222,6 +222,7 @@ def simulate_many(
     """
     rt = load_route(route)
     dt = check_dt(dt)
+    warn_coarse_route_step(dt)
     opts = options or DriverOptions()
     vs, fields, n, label = _variants(vehicles, variations)
     vr = R.pack_vehicles(fields, n, vs)

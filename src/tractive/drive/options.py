@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from typing import Literal
 
-from tractive.errors import ParameterError
+from tractive.errors import ParameterError, RoundedInputWarning
 from tractive.units import quantities
 
 Scheme = Literal["exact", "euler"]
@@ -66,3 +67,24 @@ def _refuse_or_convert(dt: object) -> float:
 def check_dt(dt: float) -> float:
     """The time step ``dt`` (s) if it lies in the allowed range [0.0001, 10] s."""
     return dt_checked(dt)
+
+
+COARSE_ROUTE_STEP = 0.5
+"""s: the largest step of a route trip without a warning. The driver's comfort acceleration and
+jerk act per step; against dt = 0.01 s the four route presets (their vehicles) take +0.1..0.2 %
+running time and −0.2..−0.7 % energy at the default 0.1 s, +0.5..1.7 % and −1.3..−3.4 % at
+0.5 s, +1.2..4.1 % and −2.4..−5.1 % at 1 s, +4..16 % and −5..−10 % at 5 s (measured)."""
+
+
+def warn_coarse_route_step(dt: float) -> None:
+    """Warn (:class:`~tractive.errors.RoundedInputWarning`) when a route trip's step ``dt`` (s)
+    is above :data:`COARSE_ROUTE_STEP` (a review: the demo at dt 5 s ran 16 % longer, status
+    ok, without a word)."""
+    if dt > COARSE_ROUTE_STEP * (1.0 + 1e-9):
+        warnings.warn(
+            f"dt: {dt:g} s is coarse for the driver's acceleration and jerk limits: running "
+            f"time and energy differ from a fine step by per cents (the demo route at 1 s: "
+            f"+4 % time, -2 % energy; at 5 s: +16 %, -6 %); use dt <= {COARSE_ROUTE_STEP:g} s",
+            RoundedInputWarning,
+            stacklevel=3,
+        )

@@ -20,7 +20,13 @@ import numpy as np
 from tractive.drive import cycle_kernel as CK
 from tractive.drive import route_kernel as RK
 from tractive.drive.cycles import DriveCycle, load_cycle, warn_coarse_step
-from tractive.drive.options import DriverOptions, Scheme, check_dt, dt_checked
+from tractive.drive.options import (
+    DriverOptions,
+    Scheme,
+    check_dt,
+    dt_checked,
+    warn_coarse_route_step,
+)
 from tractive.drive.result import Trip
 from tractive.drive.route import Route, load_route
 from tractive.errors import InfeasibleError, ParameterError
@@ -151,6 +157,7 @@ def simulate(
     veh = load_vehicle(vehicle)
     rt = load_route(route)
     dt = dt_checked(dt)
+    warn_coarse_route_step(dt)
     opts = _options(
         options,
         scheme=scheme,
