@@ -353,5 +353,11 @@ def test_presets_table_shows_each_description_s_first_sentence():
     assert res.exit_code == 0
     whole = as_json("presets", "--kind", "vehicles")["vehicles"]
     bus = next(r for r in whole if r["name"] == "electric-bus")
-    assert len(bus["description"]) > 40 and "12 m battery-electric" in res.stdout
+    words = " ".join(res.stdout.replace("│", " ").split())  # the cells' wrapped lines joined
+    assert len(bus["description"]) > 40 and "battery-electric" in words
+    car = next(r for r in whole if r["name"] == "car")["description"]
+    assert "(about 40 % of the seats;" in car  # a sentence end inside brackets
+    assert "2 occupants" in words and "40 %" not in words  # the row ends after its sentence
+    hybrid = next(r for r in whole if r["name"] == "hybrid-car")
+    assert (hybrid["max_power_kw"], hybrid["engine_power_kw"]) == (53.0, 71.0)  # motor, engine
     assert "FASTSim 3.1 vehicle file" not in res.stdout  # a source, not the first sentence

@@ -53,7 +53,8 @@ def accel(
     as_json: JsonOpt = False,
 ) -> None:
     """Full-throttle acceleration (e.g. 0-100 km/h): the time, the distance and, per speed band,
-    the traction limit that binds (power, motor force, effort curve, adhesion, power rise)."""
+    the traction limit that binds (power, motor force, effort curve, adhesion, power rise, the
+    battery: its power or its charge)."""
     from tractive.drive.accel import acceleration_run
     from tractive.drive.report import accel_report
 

@@ -250,7 +250,10 @@ def handle_errors(fn: F) -> F:
 
 
 def fmt(value: Any, digits: int = 4) -> str:
-    """Format a table cell: 4 significant digits, thousands unabbreviated, tiny values in e."""
+    """Format a table cell: 4 significant digits, thousands unabbreviated, tiny values in e;
+    none (a value the row has not, as NaN) "-"."""
+    if value is None:
+        return "-"
     if isinstance(value, bool) or not isinstance(value, float | int):
         return str(value)
     value = float(value)

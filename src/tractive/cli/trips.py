@@ -231,9 +231,21 @@ def presets(
         emit_json(data)
         return
     for section, rows in data.items():  # the table: each description's first sentence
-        short = [{**r, "description": _first_sentence(r["description"])} if "description" in r
-                 else r for r in rows]  # fmt: skip
+        short = [_table_row(r) for r in rows]
         console.print(frame_table(section, short))
+
+
+def _table_row(row: dict[str, Any]) -> dict[str, Any]:
+    """A preset row of the table: the description's first sentence; an engine's power in the
+    max power's cell (a hybrid's max power is its motor's), not a column of its own."""
+    out = dict(row)
+    if "description" in out:
+        out["description"] = _first_sentence(out["description"])
+    if "engine_power_kw" in out:
+        engine = out.pop("engine_power_kw")
+        if engine is not None:
+            out["max_power_kw"] = f"{fmt(out['max_power_kw'])}, engine {fmt(engine)}"
+    return out
 
 
 def _first_sentence(text: Any) -> str:
@@ -241,8 +253,10 @@ def _first_sentence(text: Any) -> str:
     its parenthesised details: a table row of two lines, not twenty."""
     import re
 
-    first = re.split(r"(?<=[a-z0-9)])[.:;] ", str(text).strip(), maxsplit=1)[0].rstrip(".")
-    return re.sub(r" \([^()]*\)", "", first).strip()
+    text = str(text).strip()
+    while (plain := re.sub(r" ?\([^()]*\)", "", text)) != text:  # innermost brackets first: a
+        text = plain  # sentence end inside one ("(about 40 %; ...)") is not the row's end
+    return re.split(r"(?<=[a-z0-9])[.:;] ", text, maxsplit=1)[0].rstrip(".").strip()
 
 
 @app.command(short_help="Maximum speed on a grade, steepest grade to start on.")

@@ -195,7 +195,8 @@ def forces_report(fd: ForceDiagram) -> dict[str, Any]:
 
 def preset_rows(kind: str) -> list[dict[str, Any]]:
     """One row per built-in preset of ``kind`` (:data:`PRESET_KINDS`): its name, description and
-    main figures (vehicles: mass, power, line speed, carrier; routes: :meth:`Route.summary`;
+    main figures (vehicles: mass, power, an engine's power, line speed, carrier; routes:
+    :meth:`Route.summary`;
     cycles: duration and distance; chains: carrier and well-to-tank efficiency)."""
     from tractive.drive.cycles import cycle_names, cycle_preset
     from tractive.drive.route import route_names, route_preset
@@ -209,6 +210,11 @@ def preset_rows(kind: str) -> list[dict[str, Any]]:
                 "description": (v := preset(n)).description,
                 "total_mass_kg": v.total_mass,
                 "max_power_kw": v.max_power / 1000,
+                # a hybrid's max_power is its motor's: the engine's beside it (a review read
+                # the hybrid-car's 53 kW as its system power)
+                "engine_power_kw": v.engine.max_power / 1000
+                if v.engine is not None and v.engine.max_power is not None
+                else None,
                 "line_speed_kmh": v.line_speed * 3.6,
                 "energy_carrier": v.energy_carrier,
             }
