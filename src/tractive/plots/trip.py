@@ -201,9 +201,11 @@ def plot_force_diagram(diagram: ForceDiagram, path: str | None = None) -> Any:
             label=f"FR + Fgrav at {grade * 100:g} %",
         )
         ft = grp["traction_force_n"].to_numpy()
-        if np.any(np.abs(ft - ft0) > 1e-3 * np.nanmax(ft0)):  # adhesion falls with cos α
-            ax.plot(grp["speed_kmh"], ft / 1000, color=c, lw=1.3, ls="--",
-                    label=f"traction FT at {grade * 100:g} % (adhesion)")  # fmt: skip
+        lower = np.abs(ft - ft0) > 1e-3 * np.nanmax(ft0)  # adhesion falls with cos α
+        if np.any(lower):  # drawn where it is below the first grade's (elsewhere it is that)
+            shown = np.where(lower | np.roll(lower, 1) | np.roll(lower, -1), ft / 1000, np.nan)
+            ax.plot(grp["speed_kmh"], shown, color=c, lw=1.3, ls="--",
+                    label=f"traction FT at {grade * 100:g} % (adhesion-limited)")  # fmt: skip
     eq = diagram.equilibria
     vtop = float(tab["speed_kmh"].max())
     for row in eq.itertuples():
