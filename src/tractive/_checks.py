@@ -148,3 +148,13 @@ def check_grade(grade: Any, field_name: str = "grade", where: str | None = None)
             where,
         )
     return g
+
+
+def road_load_least(a: Any, b: Any, c: Any) -> np.ndarray:
+    """N: the least value over v >= 0 of a coast-down road load A + B·v + C·v² with a negative
+    B (arrays too): A − B²/(4C) where C > 0 (at v = −B/(2C)), −inf where C <= 0; A where
+    B >= 0. The one rule of the Vehicle's check and of a batch's varied A, B, C."""
+    a, b, c = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (a, b, c)))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inner = np.where(c > 0.0, a - b * b / (4.0 * c), -np.inf)
+    return np.where(b < 0.0, inner, a)

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from tractive._checks import road_load_least
 from tractive._progress import terminal_bar
 from tractive.drive import cycle_kernel as CK
 from tractive.drive import route_kernel as RK
@@ -75,8 +76,12 @@ _SCRATCH = np.zeros(1, dtype=R.TRAJ)  # the TRAJ argument of runs without record
 def _variation_array(key: str, values: Any) -> np.ndarray:
     """The values of one varied field as a flat float array (SI numbers, as the kernel takes
     them; a string or pint Quantity is refused rather than read in a guessed unit)."""
-    flags = values.dtype == bool if isinstance(values, np.ndarray) else None
-    if flags or (flags is None and any(isinstance(v, bool | np.bool_) for v in _flat(values))):
+    dtype = getattr(values, "dtype", None)  # an array or a pandas Series; else its items
+    if dtype is not None:
+        flags = getattr(dtype, "kind", "") == "b"
+    else:
+        flags = any(isinstance(v, bool | np.bool_) for v in _flat(values))
+    if flags:
         raise ParameterError(key, "variation values must be numbers, not true/false")
     try:
         return np.asarray(values, dtype=float).reshape(-1)
@@ -151,8 +156,7 @@ def _check_pairs(vehicle: Vehicle, arrays: Mapping[str, np.ndarray]) -> None:
     abc = ("road_load_a", "road_load_b", "road_load_c")
     if set(abc) & set(arrays) and vehicle.road_load_coefficients is not None:
         a, b, c = (col(k) for k in abc)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            bad = (b < 0.0) & ((c <= 0.0) | (a - b * b / (4.0 * c) < 0.0))
+        bad = (b < 0.0) & (road_load_least(a, b, c) < 0.0)
         first(bad, "road_load_b", "a negative B must be >= -2·sqrt(A·C)")
 
 

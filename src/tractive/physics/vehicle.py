@@ -14,6 +14,7 @@ import numpy as np
 import tomli_w
 from pydantic import Field, field_validator, model_validator
 
+from tractive._checks import road_load_least
 from tractive._model import Name, TractiveModel
 from tractive.errors import ParameterError
 from tractive.io import files as _files
@@ -322,12 +323,13 @@ class Vehicle(TractiveModel):
             )
         a, b, c = self.road_load_a, self.road_load_b, self.road_load_c
         assert a is not None and b is not None and c is not None
-        if b < 0.0 and (c <= 0.0 or a - b * b / (4.0 * c) < 0.0):
-            least = "-inf" if c <= 0.0 else f"{a - b * b / (4.0 * c):.6g} N"
+        least = float(road_load_least(a, b, c))
+        if b < 0.0 and least < 0.0:
+            shown = f"{least:.6g} N" if np.isfinite(least) else "-inf"
             raise ParameterError(
                 "road_load_b",
                 f"a negative B ({b:.6g} N·s/m) makes the road load A + B·v + C·v² negative "
-                f"at some speed (least value {least}); allowed: B >= -2·sqrt(A·C)",
+                f"at some speed (least value {shown}); allowed: B >= -2·sqrt(A·C)",
             )
         clash = [n for n in RESISTANCE_FIELDS if n in self.model_fields_set]
         if clash:

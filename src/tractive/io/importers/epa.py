@@ -27,12 +27,12 @@ from tractive.io.importers.powertrain import default_powertrain
 LB = 0.45359237
 """kg per avoirdupois pound (exact)."""
 
-# short name -> (column of EPA's Test Car List, column of the compact validation table)
 MIN_ETW_LB = 1000.0
 """lb: the lightest equivalent test weight class of the EPA's dynamometer tests (40 CFR
 1066.805, Table 1: loaded vehicle weight up to 1062 lb); a lighter row is a data error (at a few
 pounds the wheels' inertia alone would exceed the test mass)."""
 
+# short name -> (column of EPA's Test Car List, column of the compact validation table)
 COLUMNS: dict[str, tuple[str, str | None]] = {
     "make": ("Represented Test Veh Make", "make"),
     "model": ("Represented Test Veh Model", "model"),
@@ -295,12 +295,6 @@ def import_epa_testcar(path: str | Path, row: int | str = 0) -> ImportReport:
     if f["carrier"] == "electricity":
         b.set("energy_chain", BATTERY_CHAIN, "electric test car: energy stored on board")
     col = 0 if kind == "full" else 1
-    if not f["etw"] > 0.0:  # (also NaN) before the wheel inertia divides by it
-        raise ParameterError(
-            str(COLUMNS["etw"][col]),
-            f"data row {hits[0]}: the test weight must be > 0 lb (got {f['etw']:g})",
-            where,
-        )
     mass = f["etw"] * LB  # lb -> kg here: etw·0.45359237 exactly (pint may differ by 1 ulp)
     b.set("empty_mass", f"{mass!r} kg", f"{COLUMNS['etw'][col]} lb · 0.45359237 (Mtot = ETW)")
     for key in ("a", "b", "c"):

@@ -198,7 +198,7 @@ def _fuel_storage_power(b: Builder, fs: Any, p: str) -> None:
             full = parse_quantity(engine["max_power"], "W", "fc.pwr_out_max") / points[-1][1]
     p_fs = parse_quantity(limit, "W", f"{p}.fs.pwr_out_max", b.where) if limit else np.inf
     t_fs = parse_quantity(lag, "s", f"{p}.fs.pwr_ramp_lag", b.where) if lag else 0.0
-    if full is not None and full <= p_fs and t_fs * full <= p_fs * 1.0:
+    if full is not None and full <= p_fs and t_fs * full / p_fs <= 1.0:  # full power within 1 s
         return
     shown = ", ".join(f"{k} = {v}" for k, v in (("pwr_out_max", limit), ("pwr_ramp_lag", lag)) if v)
     b.not_imported.append(
