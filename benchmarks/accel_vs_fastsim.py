@@ -177,11 +177,17 @@ def medians(df: pd.DataFrame, columns: list[str]) -> pd.DataFrame:
     return pd.DataFrame(out).T.round(1)
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def fastsim_arguments(doc: str, argv: list[str] | None) -> argparse.Namespace:
+    """``--skip-fastsim`` and ``--venv`` (FASTSim 3.1's environment) of a study beside FASTSim,
+    described by the first line of ``doc``."""
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
     ap.add_argument("--skip-fastsim", action="store_true", help="tractive only")
     ap.add_argument("--venv", type=Path, default=DEFAULT_VENV, help="FASTSim 3.1's environment")
-    args = ap.parse_args(argv)
+    return ap.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = fastsim_arguments(__doc__, argv)
     df = cars()
     errs = ["tractive %"]
     if not args.skip_fastsim:

@@ -34,7 +34,6 @@ environments exist)
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 import tempfile
@@ -47,9 +46,9 @@ import pandas as pd
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parent / "tests"))
-from accel_vs_fastsim import PIN2, VENV2, run_worker  # noqa: E402
+from accel_vs_fastsim import PIN2, VENV2, fastsim_arguments, run_worker  # noqa: E402
 from test_validation_epa_bev import CSV, results  # noqa: E402  (the validation's own runs)
-from vs_fastsim import DEFAULT_VENV, FASTSIM_PIN, ensure_venv  # noqa: E402
+from vs_fastsim import FASTSIM_PIN, ensure_venv  # noqa: E402
 
 CYCLES = ("udds", "hwfet")
 CHG_EFF = 0.86
@@ -156,10 +155,7 @@ def statistics(df: pd.DataFrame, models: list[str]) -> pd.DataFrame:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--skip-fastsim", action="store_true", help="tractive only")
-    ap.add_argument("--venv", type=Path, default=DEFAULT_VENV, help="FASTSim 3.1's environment")
-    args = ap.parse_args(argv)
+    args = fastsim_arguments(__doc__, argv)
     df = tractive_table()
     models = ["tractive"]
     if not args.skip_fastsim:
